@@ -1,0 +1,1 @@
+"""Offline analysis of session logs: re-perception, bug finding, metrics, reports, Rerun export."""

@@ -1,0 +1,1 @@
+"""Arm control: kinematics, operations -> motions, safety envelope, drivers, firmware emulators."""

@@ -1,0 +1,54 @@
+"""The ``robotest`` command line: parses, builds a config, calls a library function, nothing else.
+
+Each command group lives in its own module of this package and is mounted here. A
+:class:`~robotest.errors.RobotestError` is printed as one line on stderr with exit code 1, never
+as a traceback.
+"""
+
+from __future__ import annotations
+
+import sys
+
+import typer
+
+from robotest import __version__
+from robotest.errors import RobotestError
+
+app = typer.Typer(
+    name="robotest",
+    help="Non-intrusive GUI exploration testing with a camera and a robotic arm.",
+    no_args_is_help=True,
+    pretty_exceptions_enable=False,
+    add_completion=False,
+)
+
+
+def _print_version(value: bool) -> None:
+    if value:
+        typer.echo(f"robotest {__version__}")
+        raise typer.Exit()
+
+
+@app.callback()
+def _root(
+    version: bool = typer.Option(
+        False, "--version", help="Print the version and exit.", callback=_print_version, is_eager=True
+    ),
+) -> None:
+    """Non-intrusive GUI exploration testing with a camera and a robotic arm."""
+
+
+def _mount() -> None:
+    """Mount each command group; one line per group module of this package."""
+
+
+_mount()
+
+
+def main(argv: list[str] | None = None) -> None:
+    """Console-script entry point."""
+    try:
+        app(args=argv, prog_name="robotest")
+    except RobotestError as err:
+        typer.echo(f"error: {err}", err=True)
+        sys.exit(1)

@@ -1,0 +1,3 @@
+from robotest.cli import main
+
+main()

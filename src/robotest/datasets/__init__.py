@@ -1,0 +1,1 @@
+"""Collections of sessions: manifest, generation, parallel analysis."""

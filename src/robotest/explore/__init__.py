@@ -1,0 +1,1 @@
+"""Exploration strategies, registered by name, and the replay strategy."""

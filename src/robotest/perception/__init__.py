@@ -1,0 +1,1 @@
+"""Perception: pure functions from photos to screens, widgets, comparisons and GUI states."""

@@ -1,0 +1,1 @@
+"""The live loop: observe, perceive, decide, act, wait for the screen to settle."""

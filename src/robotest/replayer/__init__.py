@@ -1,0 +1,1 @@
+"""Re-issuing a recorded session on another device, and cross-session diff."""
