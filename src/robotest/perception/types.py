@@ -42,7 +42,7 @@ class ScreenDetection:
     """Where the screen is in a photo. ``found=False`` is a result, not an error."""
 
     found: bool
-    corners_px: tuple[tuple[float, float], ...]  # TL, TR, BR, BL in undistorted camera pixels; () if not found
+    corners_px: tuple[tuple[float, float], ...]  # TL, TR, BR, BL, undistorted camera px; () if none
     homography: NDArray[np.float64] | None  # 3x3, undistorted camera px -> rectified screen px
     rectified_size: tuple[int, int]  # (width, height) of the rectified screen image
     deflection_deg: float  # in-plane rotation of the screen in the photo
