@@ -31,9 +31,7 @@ def run(name: str, widgets: tuple[Widget, ...], steps: int, seed: int = 3) -> li
 
 
 def mean_hop(points: list[ScreenPoint]) -> float:
-    return statistics.mean(
-        math.hypot(a.x - b.x, (a.y - b.y) * 2.0) for a, b in itertools.pairwise(points)
-    )
+    return statistics.mean(math.hypot(a.x - b.x, (a.y - b.y) * 2.0) for a, b in itertools.pairwise(points))
 
 
 def test_operations_follow_the_widget_kind() -> None:

@@ -17,8 +17,6 @@ def _operable(widgets: tuple[Widget, ...]) -> list[Widget]:
     return [w for w in widgets if applicable_operations(w.kind)]
 
 
-
-
 @register
 class RandomStrategy(Strategy):
     """RoboTest-Random: a random widget, then a random operation that applies to it."""
