@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from abc import ABC, abstractmethod
 from dataclasses import dataclass, field
-from typing import Literal
+from typing import Literal, Self
 
 from robotest.geometry import DeskPoint
 
@@ -91,7 +91,7 @@ class Arm(ABC):
     def close(self) -> None:  # noqa: B027 - optional hook; drivers with a port override it
         """Release the controller. Closing twice is harmless."""
 
-    def __enter__(self) -> Arm:
+    def __enter__(self) -> Self:
         return self
 
     def __exit__(self, *exc: object) -> None:

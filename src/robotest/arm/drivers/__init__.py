@@ -1,0 +1,1 @@
+"""Arm drivers, one module per backend, registered by name in :mod:`robotest.arm.drivers.registry`."""
