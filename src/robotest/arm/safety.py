@@ -52,6 +52,10 @@ class DeviceSurface:
         tol = _SCREEN_EDGE_TOLERANCE
         return -tol <= u <= 1.0 + tol and -tol <= v <= 1.0 + tol
 
+    def glass_z_below(self, point: DeskPoint) -> float:
+        """Height of the glass plane straight below ``point`` (extended over the bezel)."""
+        return self.screen.glass_z_at(self.screen.to_screen(point))
+
     def over_body(self, point: DeskPoint) -> bool:
         u, v = self._screen_uv(point)
         width, height = self.screen.scale_mm
@@ -120,8 +124,8 @@ def _check_clearance(envelope: SafetyEnvelope, point: DeskPoint, touch_leg: bool
             return (f"the tip is {point.z:.2f} mm above the desk, under the "
                     f"{envelope.min_clearance_mm:g} mm clearance")
         return None
-    device = max(below, key=lambda d: d.screen.glass_z_mm)  # the highest surface under the tip
-    height = point.z - device.screen.glass_z_mm
+    device = max(below, key=lambda d: d.glass_z_below(point))  # the highest surface under the tip
+    height = point.z - device.glass_z_below(point)
     if height >= envelope.min_clearance_mm:
         return None
     if not touch_leg:

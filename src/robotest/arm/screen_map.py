@@ -38,10 +38,16 @@ def _as_matrix(array: np.ndarray) -> Matrix3:
 
 @dataclass(frozen=True, slots=True)
 class ScreenToDesk:
-    """Normalised screen (x right, y down) -> desk XY (mm, arm base frame), plus the glass height."""
+    """Normalised screen (x right, y down) -> desk XY (mm, arm base frame), plus the glass height.
+
+    The glass is a plane: ``glass_z_mm`` at the screen's centre, rising by ``glass_slope_mm`` (along
+    screen x, along screen y) from one edge to the other. A device never lies perfectly flat (a cable,
+    a case), and a stylus pressing half a millimetre deep misses a screen that is a millimetre lower.
+    """
 
     homography: Matrix3
     glass_z_mm: float
+    glass_slope_mm: tuple[float, float] = (0.0, 0.0)
     _inverse: Matrix3 = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
@@ -114,9 +120,14 @@ class ScreenToDesk:
         h = ((right[0], down[0], origin[0]), (right[1], down[1], origin[1]), (0.0, 0.0, 1.0))
         return cls(h, glass_z_mm)
 
+    def glass_z_at(self, point: ScreenPoint) -> float:
+        """Height of the glass (mm) at a screen point."""
+        sx, sy = self.glass_slope_mm
+        return self.glass_z_mm + sx * (point.x - 0.5) + sy * (point.y - 0.5)
+
     def to_desk(self, point: ScreenPoint, height_above_glass_mm: float = 0.0) -> DeskPoint:
         x, y = _apply(self.homography, point.x, point.y)
-        return DeskPoint(x, y, self.glass_z_mm + height_above_glass_mm)
+        return DeskPoint(x, y, self.glass_z_at(point) + height_above_glass_mm)
 
     def to_screen(self, point: DeskPoint) -> ScreenPoint:
         x, y = _apply(self._inverse, point.x, point.y)

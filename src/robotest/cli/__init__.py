@@ -40,6 +40,25 @@ def _root(
 
 def _mount() -> None:
     """Mount each command group; one line per group module of this package."""
+    from robotest.cli import arm, log, sim
+    from robotest.sim import gallery
+
+    app.add_typer(log.app, name="log")
+    app.add_typer(arm.app, name="arm")
+    app.add_typer(sim.devices_app, name="devices")
+    app.add_typer(sim.apps_app, name="apps")
+    app.add_typer(gallery.app, name="sim")
+    from robotest.cli import calibrate
+
+    app.add_typer(calibrate.app, name="calibrate")
+    from robotest.cli.record import record_command
+
+    app.command("record")(record_command)
+    from robotest.cli.analyze import analyze_command
+    from robotest.cli.view import view_command
+
+    app.command("analyze")(analyze_command)
+    app.command("view")(view_command)
 
 
 _mount()

@@ -21,7 +21,7 @@ import os
 from collections.abc import Iterable, Iterator
 from pathlib import Path
 from types import TracebackType
-from typing import IO, Any, NamedTuple, Self
+from typing import IO, Any, NamedTuple, Self, TypeVar
 
 import yaml
 from mcap.reader import SeekingReader
@@ -36,6 +36,8 @@ from robotest.errors import LogFormatError, SchemaError
 from robotest.schema import topics as topic_names
 from robotest.schema.messages import RECORD_TYPES, Record, decode
 from robotest.schema.session import METADATA_NAME, SCHEMA_VERSION, Attachment, SessionMetadata
+
+R = TypeVar("R")
 
 _QOS_KEYS = frozenset({"history", "depth", "reliability", "durability", "deadline", "lifespan", "liveliness"})
 
@@ -284,6 +286,19 @@ class SessionReader:
             raise
         except Exception as err:  # a chunk the index points at is damaged
             raise LogFormatError(f"{self.path}: a chunk of the data section is unreadable ({err!r})") from err
+
+    def records(
+        self, topic: str, kind: type[R], start_ns: int | None = None, end_ns: int | None = None
+    ) -> Iterator[R]:
+        """The records of one topic, typed: ``reader.records(topics.step("dut"), StepResult)``. A topic
+        the session lacks yields nothing; one that holds another type is a LogFormatError."""
+        if topic not in self.topics():
+            return
+        for entry in self.messages([topic], start_ns, end_ns):
+            if not isinstance(entry.record, kind):
+                found = type(entry.record).__name__
+                raise LogFormatError(f"{self.path}: topic {topic} holds {found}, expected {kind.__name__}")
+            yield entry.record
 
     def seek(self, time_ns: int, topics: str | Iterable[str] | None = None) -> LogEntry | None:
         """The first message at or after ``time_ns`` (of ``topics``), or ``None`` if there is none."""

@@ -15,7 +15,7 @@ from typing import Literal
 import numpy as np
 
 from robotest.arm.base import Arm
-from robotest.arm.drivers.sim import SimArm
+from robotest.arm.drivers.sim import GantryArm, SimArm
 from robotest.arm.kinematics import ArmGeometry, JointAngles, link_points
 from robotest.camera.base import Camera, Frame
 from robotest.clock import SimClock, seconds_to_ns
@@ -32,6 +32,7 @@ from robotest.sim.sim_camera import SimCamera
 from robotest.sim.world import SimWorld, StationTruth
 
 Theme = Literal["light", "dark"]
+GANTRY_RAIL_Z_MM = 260.0
 
 
 @dataclass(frozen=True, slots=True)
@@ -48,6 +49,7 @@ class SimRigConfig:
     exposure_ms: float = 33.3
     placement: PlacementOptions = field(default_factory=PlacementOptions)
     arm: ArmGeometry = field(default_factory=ArmGeometry)
+    arm_kind: Literal["4dof", "gantry"] = "4dof"  # the gantry is the VTest/RoScript baseline's XY-plane arm
 
     def __post_init__(self) -> None:
         if not self.app:
@@ -65,6 +67,8 @@ class SimRigConfig:
             raise ConfigError(f"SimRigConfig.exposure_ms must be in [1, 500] ms, got {self.exposure_ms}")
         if self.seed < 0:
             raise ConfigError(f"SimRigConfig.seed must be >= 0, got {self.seed}")
+        if self.arm_kind not in ("4dof", "gantry"):
+            raise ConfigError(f"SimRigConfig.arm_kind must be '4dof' or 'gantry', got {self.arm_kind!r}")
 
     @property
     def profiles(self) -> dict[str, str]:
@@ -185,11 +189,21 @@ def build_sim_rig(config: SimRigConfig) -> SimRig:
         for i, role in enumerate(devices)
     }
     world = SimWorld(clock, layout, dict(devices), effects, seed=config.seed)
-    arm = SimArm(clock, config.arm, tip_listener=world.on_tip, home=_home_beside(layout))
-    geometry = config.arm
+    arm: Arm
+    if config.arm_kind == "gantry":
+        arm = GantryArm(clock, tip_listener=world.on_tip, home=_home_beside(layout))
 
-    def arm_pose() -> list[DeskPoint]:
-        return link_points(geometry, JointAngles.from_tuple(arm.joint_sample().positions))
+        def arm_pose() -> list[DeskPoint]:
+            # A gantry's carriage rides on rails above the desk; the stylus hangs straight down from it.
+            tip = arm.position()
+            return [DeskPoint(tip.x, tip.y, z) for z in (GANTRY_RAIL_Z_MM, GANTRY_RAIL_Z_MM - 10.0,
+                                                          tip.z + 120.0, tip.z + 74.0)] + [tip]
+    else:
+        arm = SimArm(clock, config.arm, tip_listener=world.on_tip, home=_home_beside(layout))
+        geometry = config.arm
+
+        def arm_pose() -> list[DeskPoint]:
+            return link_points(geometry, JointAngles.from_tuple(arm.joint_sample().positions))
 
     world.set_arm_pose_source(arm_pose)
     exposure_ns = seconds_to_ns(config.exposure_ms / 1000.0)

@@ -1,0 +1,164 @@
+"""Perception as the recorder uses it: one :class:`Eyes` per station keeps the state that makes
+per-frame perception cheap (the undistortion map, the tracked screen quad, the previous widgets)."""
+
+from __future__ import annotations
+
+import difflib
+import hashlib
+import re
+import time
+from dataclasses import dataclass
+from enum import StrEnum
+
+import numpy as np
+from numpy.typing import NDArray
+
+from robotest.camera.base import Frame
+from robotest.perception.calibration import CameraCalibration, Undistorter
+from robotest.perception.compare import compare_screens
+from robotest.perception.ocr import TextReader
+from robotest.perception.screen import ScreenTracker, rectify
+from robotest.perception.types import Comparison, ScreenDetection, Widget
+from robotest.perception.widgets import WidgetExtractor
+
+
+class ScreenKind(StrEnum):
+    """What kind of screen a photo shows, recognised visually (by OCR'd text and layout)."""
+
+    APP = "app"
+    CRASH_DIALOG = "crash_dialog"
+    ANR_DIALOG = "anr_dialog"
+    LAUNCHER = "launcher"
+    UNKNOWN = "unknown"  # no screen found
+
+
+STATUS_BAND = 0.045  # top fraction of a screen where phones keep their status bar
+_CRASH = re.compile(r"(has stopped|keeps stopping|unfortunately)", re.IGNORECASE)
+_ANR = re.compile(r"(isn.?t responding|not responding)", re.IGNORECASE)
+
+
+_DIGITS = re.compile(r"\d")
+_NON_WORD = re.compile(r"[^\w#]+")
+
+
+def fingerprint(widgets: tuple[Widget, ...]) -> str:
+    """A name for the visual GUI state: the set of texts on the screen, with digits masked (a clock,
+    a battery level or a counter does not make a new screen), plus a coarse layout of what has no text."""
+    texts = sorted({_NON_WORD.sub(" ", _DIGITS.sub("#", w.text.lower())).strip() for w in widgets if w.text})
+    shapes = sorted(
+        {f"{w.kind}@{round(w.box.center.x * 4)},{round(w.box.center.y * 8)}" for w in widgets if not w.text}
+    )
+    return hashlib.blake2b("\n".join([*texts, "|", *shapes]).encode(), digest_size=6).hexdigest()
+
+
+@dataclass(frozen=True)
+class Look:
+    """One perceived photo."""
+
+    frame: Frame
+    detection: ScreenDetection
+    rectified: NDArray[np.uint8] | None
+    widgets: tuple[Widget, ...]
+    fingerprint: str
+    kind: ScreenKind
+    kind_evidence: str  # the text that made ``kind`` (for the event log)
+    perception_ns: int  # wall time perception took
+
+    @staticmethod
+    def blind(frame: Frame, why: str) -> Look:
+        return Look(frame, ScreenDetection.not_found(), None, (), "", ScreenKind.UNKNOWN, why, 0)
+
+
+def classify_screen(widgets: tuple[Widget, ...], app_label: str | None = None) -> tuple[ScreenKind, str]:
+    """Crash and ANR dialogs are recognised by their text; the launcher by a grid of labelled icons
+    without an app bar, i.e. many short labels in rows, one of which is ``app_label`` when given."""
+    texts = [w.text for w in widgets if w.text]
+    for text in texts:
+        if _CRASH.search(text):
+            return ScreenKind.CRASH_DIALOG, text
+    for text in texts:
+        if _ANR.search(text):
+            return ScreenKind.ANR_DIALOG, text
+    if app_label is not None and any(t.strip().lower() == app_label.lower() for t in texts):
+        labels = [w for w in widgets if w.text and len(w.text) <= 14]
+        rows = {round(w.box.center.y * 20) for w in labels}
+        if len(labels) >= 4 and len(rows) >= 2 and len(labels) >= 0.6 * len(texts):
+            return ScreenKind.LAUNCHER, f"icons labelled {', '.join(sorted(w.text for w in labels)[:6])}"
+    return ScreenKind.APP, ""
+
+
+def screens_agree(a: Look, b: Look, threshold: float = 0.6) -> bool:
+    """Whether two devices show the same screen, by their texts below the status bar: the two carry
+    similar amounts of text, and most texts of the sparser screen have a close match on the other.
+    Tolerant on purpose: a cutout hides some text on one device, and OCR of two photos misreads
+    different letters."""
+    texts_a, texts_b = _app_texts(a), _app_texts(b)
+    if not texts_a or not texts_b:
+        return not texts_a and not texts_b and a.detection.found == b.detection.found
+    fewer, more = sorted((texts_a, texts_b), key=len)
+    if len(fewer) < threshold * len(more):
+        return False
+    matched = sum(1 for t in fewer if difflib.get_close_matches(t, more, n=1, cutoff=0.75))
+    return matched / len(fewer) >= threshold
+
+
+def _app_texts(look: Look) -> list[str]:
+    return [
+        w.text.strip().lower() for w in look.widgets if len(w.text.strip()) >= 2 and w.box.y0 > STATUS_BAND
+    ]
+
+
+class Eyes:
+    """Perception state for one station."""
+
+    def __init__(
+        self, calibration: CameraCalibration, reader: TextReader | None = None, app_label: str | None = None
+    ) -> None:
+        self.undistorter = Undistorter(calibration)
+        self.tracker = ScreenTracker()
+        self.extractor = WidgetExtractor(reader or TextReader())
+        self.app_label = app_label
+
+    def look(self, frame: Frame) -> Look:
+        start = time.perf_counter_ns()
+        undistorted = self.undistorter.undistort(frame.image)
+        detection = self.tracker.update(undistorted)
+        if not detection.found:
+            return Look(
+                frame,
+                detection,
+                None,
+                (),
+                "",
+                ScreenKind.UNKNOWN,
+                "screen not found",
+                time.perf_counter_ns() - start,
+            )
+        rectified = rectify(undistorted, detection)
+        extraction = self.extractor.extract(rectified)
+        widgets = extraction.widgets
+        kind, evidence = classify_screen(widgets, self.app_label)
+        return Look(
+            frame,
+            detection,
+            rectified,
+            widgets,
+            fingerprint(widgets),
+            kind,
+            evidence,
+            time.perf_counter_ns() - start,
+        )
+
+    def compare(self, before: Look, after: Look) -> Comparison:
+        """Whether the screen responded between two looks; losing or finding the screen is a change.
+
+        Changes confined to the status bar band (the clock ticking, the battery draining) happen with or
+        without an operation, so they are not a response."""
+        if before.rectified is None or after.rectified is None:
+            same = before.rectified is None and after.rectified is None
+            return Comparison(not same, 1.0 if same else 0.0, ())
+        comparison = compare_screens(before.rectified, after.rectified)
+        regions = tuple(r for r in comparison.changed_regions if r.y1 > STATUS_BAND)
+        if comparison.changed and not regions and comparison.changed_regions:
+            return Comparison(False, comparison.similarity, ())
+        return Comparison(comparison.changed, comparison.similarity, regions)

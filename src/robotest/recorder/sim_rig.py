@@ -1,0 +1,176 @@
+"""``--rig sim``: the simulated rig behind the recorder's :class:`~robotest.recorder.rig.Rig`.
+
+The recorder gets cameras, an arm and a clock, as on hardware. The camera is calibrated the way a
+user would calibrate a real one, from chessboard photos (Zhang's method). The simulator's truth is
+wrapped into a :class:`~robotest.recorder.rig.TruthSource` that only the ``/sim`` topics read.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Literal
+
+import yaml
+
+from robotest.arm.safety import SafetyEnvelope
+from robotest.arm.screen_map import ScreenToDesk
+from robotest.perception.calibration import CameraCalibration, calibrate_camera
+from robotest.recorder.rig import MonkeyDoor, Rig, Station, four_dof_links, gantry_links
+from robotest.schema import messages as msg
+from robotest.schema import topics
+from robotest.schema.session import Attachment
+from robotest.sim.camera_model import Chessboard
+from robotest.sim.rig import GANTRY_RAIL_Z_MM, MonkeyInjector, SimRig, SimRigConfig, SimTruth, build_sim_rig
+
+ArmKind = Literal["4dof", "gantry", "none"]
+
+
+@dataclass(frozen=True)
+class SimRigRequest:
+    app: str
+    device: str
+    reference: str | None
+    theme: Literal["light", "dark"]
+    seed: int
+    arm_kind: ArmKind = "4dof"
+
+
+class _TruthRecords:
+    """Simulator truth as /sim records: what the panel shows and the coverage so far."""
+
+    def __init__(self, truth: SimTruth) -> None:
+        self._truth = truth
+        self._covered: dict[str, frozenset[str]] = {}
+
+    def records(self, role: str, stamp_ns: int) -> list[tuple[str, object]]:
+        panel = self._truth.panel(role)
+        coverage = self._truth.coverage(role)
+        previous = self._covered.get(role, frozenset())
+        self._covered[role] = coverage.covered_ids
+        widgets = tuple(
+            msg.TruthWidget(
+                w.widget_id,
+                _schema_kind(w.kind),
+                w.text,
+                (float(w.box_px[0]), float(w.box_px[1]), float(w.box_px[2]), float(w.box_px[3])),
+                w.visible,
+                w.operable,
+            )
+            for w in panel.widgets
+        )
+        record = msg.SimTruth(
+            stamp_ns,
+            panel.screen_id,
+            panel.crashed,
+            panel.frozen,
+            widgets,
+            coverage.lines_covered,
+            coverage.lines_total,
+            coverage.branches_covered,
+            coverage.branches_total,
+            tuple(sorted(coverage.covered_ids - previous)),
+        )
+        return [(topics.sim_truth(role), record)]
+
+
+def _schema_kind(kind: str) -> str:
+    # The app spec has a few more widget kinds than perception distinguishes.
+    return {"icon": "image", "checkbox": "switch", "tab": "button", "dialog": "text", "tabbar": "button"}.get(
+        kind, kind if kind in msg.WIDGET_KINDS else "text"
+    )
+
+
+class _MonkeyDoor:
+    """INTRUSIVE door for the Monkey baseline: normalised screen coordinates -> panel pixels."""
+
+    def __init__(self, injector: MonkeyInjector) -> None:
+        self._injector = injector
+
+    def _px(self, x: float, y: float) -> tuple[float, float]:
+        w, h = self._injector.resolution_px
+        return x * w, y * h
+
+    def tap(self, x: float, y: float, kind: str) -> None:
+        gesture = {"click": "tap", "long_click": "long", "double_click": "double"}.get(kind, "tap")
+        self._injector.gesture(gesture, *self._px(x, y))  # type: ignore[arg-type]
+
+    def swipe(self, x0: float, y0: float, x1: float, y1: float) -> None:
+        self._injector.swipe(*self._px(x0, y0), *self._px(x1, y1))
+
+    def key(self, name: Literal["back", "home"]) -> None:
+        w, h = self._injector.resolution_px
+        self._injector.gesture("tap", w * (0.25 if name == "back" else 0.5), h * 0.97)
+
+
+def calibrate_sim_camera(sim: SimRig, role: str) -> CameraCalibration:
+    """Zhang's method on chessboard photos of the simulated camera, as a user would do it."""
+    board = Chessboard()
+    photos = sim.calibration_photos(role, count=12, board=board)
+    return calibrate_camera([p.image for p in photos], board.inner_corners, board.square_mm)
+
+
+def placement_screen_map(sim: SimRig, role: str) -> ScreenToDesk:
+    """The screen's desk position from the simulated placement (a perfectly measured rig)."""
+    frame = sim.truth.station(role).panel_frame
+    corners = frame.screen_corners_desk()  # TL, TR, BR, BL
+    z = corners[:, 2]
+    plain = ScreenToDesk.from_corners(tuple((float(c[0]), float(c[1])) for c in corners), float(z.mean()))
+    slope = (float((z[1] + z[2] - z[0] - z[3]) / 2), float((z[2] + z[3] - z[0] - z[1]) / 2))
+    return ScreenToDesk(plain.homography, plain.glass_z_mm, slope)
+
+
+def open_sim_rig(request: SimRigRequest) -> Rig:
+    sim = build_sim_rig(
+        SimRigConfig(
+            app=request.app,
+            dut=request.device,
+            ref=request.reference,
+            theme=request.theme,
+            seed=request.seed,
+            arm_kind="gantry" if request.arm_kind == "gantry" else "4dof",
+        )
+    )
+    stations: dict[str, Station] = {}
+    attachments: list[Attachment] = []
+    for role, camera in sim.cameras.items():
+        profile = sim.config.profiles[role]
+        calibration = calibrate_sim_camera(sim, role)
+        screen_map = placement_screen_map(sim, role)
+        stations[role] = Station(
+            role,
+            profile,
+            camera,
+            calibration,
+            screen_map,
+            "sim-placement",
+            body_margin_mm=sim.truth.station(role).panel_frame.geometry.bezel_mm,
+        )
+        attachments.append(
+            Attachment(
+                f"calibration/{role}_camera.yaml",
+                yaml.safe_dump(calibration.to_dict()).encode(),
+                "application/yaml",
+            )
+        )
+    # The gantry enforces its own axis limits; the envelope describes the 4-DOF arm's workspace.
+    envelope = (
+        None
+        if request.arm_kind == "gantry"
+        else SafetyEnvelope(devices=tuple(st.surface for st in stations.values()))
+    )
+    doors: dict[str, MonkeyDoor] = {role: _MonkeyDoor(sim.monkey_injector(role)) for role in stations}
+    links = gantry_links(GANTRY_RAIL_Z_MM) if request.arm_kind == "gantry" else four_dof_links(sim.config.arm)
+    rig = Rig(
+        "sim",
+        sim.clock,
+        sim.arm,
+        stations,
+        envelope,
+        "sim",
+        links,
+        _TruthRecords(sim.truth),
+        doors,
+        attachments,
+    )
+    rig._closers.append(sim.close)
+    return rig

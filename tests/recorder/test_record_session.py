@@ -1,0 +1,88 @@
+"""The whole record flow in-process on the simulated rig: a short session, its log, its guarantees."""
+
+from pathlib import Path
+
+import pytest
+
+from robotest.recorder.loop import Budget
+from robotest.recorder.record import RecordConfig, record
+from robotest.schema import SessionReader, check, topics
+from robotest.schema import messages as msg
+
+STEPS = 4
+
+
+def session(tmp_path: Path, name: str, **overrides: object) -> Path:
+    settings: dict[str, object] = {
+        "app": "notes",
+        "device": "phone-notch",
+        "output": tmp_path / name,
+        "budget": Budget(steps=STEPS),
+        "strategy": "pop-center",
+        "seed": 3,
+    }
+    settings.update(overrides)
+    config = RecordConfig(**settings)  # type: ignore[arg-type]
+    summary = record(config)
+    assert summary.steps == config.budget.steps
+    return config.output
+
+
+def decisions(path: Path) -> list[tuple[int, str, float, float, str]]:
+    with SessionReader(path) as reader:
+        return [
+            (op.step, op.kind, round(op.x, 6), round(op.y, 6), op.strategy)
+            for op in reader.records(topics.OPERATION, msg.Operation)
+        ]
+
+
+def frames(path: Path) -> list[bytes]:
+    with SessionReader(path) as reader:
+        return [image.data for image in reader.records(topics.camera_image("dut"), msg.CompressedImage)]
+
+
+@pytest.fixture(scope="module")
+def first(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    return session(tmp_path_factory.mktemp("rec"), "first.mcap")
+
+
+def test_a_session_log_passes_check_and_holds_every_kind_of_record(first: Path) -> None:
+    assert check(first) == []
+    with SessionReader(first) as reader:
+        present = set(reader.topics())
+        steps = list(reader.records(topics.step("dut"), msg.StepResult))
+    for topic in (
+        topics.camera_image("dut"),
+        topics.camera_info("dut"),
+        topics.screen("dut"),
+        topics.widgets("dut"),
+        topics.step("dut"),
+        topics.OPERATION,
+        topics.ARM_COMMAND,
+        topics.ARM_JOINT_STATES,
+        topics.sim_truth("dut"),
+    ):
+        assert topic in present, topic
+    assert [s.step for s in steps] == list(range(1, STEPS + 1))
+    assert all(s.arm_ns > 0 and s.photo_ns > 0 for s in steps if s.outcome != "refused")
+
+
+def test_the_same_seed_gives_the_same_session(first: Path, tmp_path: Path) -> None:
+    again = session(tmp_path, "again.mcap")
+    assert decisions(again) == decisions(first)
+    assert frames(again) == frames(first)
+
+
+def test_decisions_do_not_depend_on_the_simulators_truth(first: Path, tmp_path: Path) -> None:
+    blind = session(tmp_path, "blind.mcap", log_truth=False)
+    with SessionReader(blind) as reader:
+        assert not any(topics.is_sim(t) for t in reader.topics())
+    assert decisions(blind) == decisions(first)
+
+
+def test_a_reference_device_mirrors_every_operation(tmp_path: Path) -> None:
+    path = session(tmp_path, "mirror.mcap", reference="phone-regular", budget=Budget(steps=2))
+    with SessionReader(path) as reader:
+        dut = [s.step for s in reader.records(topics.step("dut"), msg.StepResult)]
+        ref = [s.step for s in reader.records(topics.step("ref"), msg.StepResult)]
+    assert dut == ref == [1, 2]
