@@ -204,6 +204,15 @@ class Recorder:
         self.sink.operation(
             self.rig.clock.now_ns(), step, decision, self.strategy.name, _appearance(before, decision)
         )
+        if decision.strategy_state.get("target_missing"):
+            target = decision.target.text if decision.target else ""
+            self._event(
+                self.rig.clock.now_ns(),
+                step,
+                "target_missing",
+                f"the recorded target {target!r} is not on this screen; done at the recorded coordinates",
+                source_step=decision.strategy_state.get("source_step"),
+            )
         dut_changed, _ = self._perform(step, DUT, decision, guidance_ns)
         if REF in self.states:
             ref_changed, ref_regions = self._perform(step, REF, decision, 0)

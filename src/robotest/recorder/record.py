@@ -3,13 +3,13 @@
 from __future__ import annotations
 
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Literal
 
 from robotest.errors import ConfigError, RobotestError
-from robotest.explore.base import make_strategy
+from robotest.explore.base import Strategy, make_strategy
 from robotest.perception.ocr import TextReader
 from robotest.recorder.eyes import Eyes
 from robotest.recorder.loop import (
@@ -74,10 +74,18 @@ def open_rig(config: RecordConfig, arm_kind: Literal["4dof", "gantry", "none"]) 
     return open_hardware_rig(Path(config.rig), config.device, config.reference), config.app_label
 
 
-def record(config: RecordConfig, on_step: Callable[[Progress], None] | None = None) -> RecordSummary:
-    """Record one session; the log is finalised whatever happens, and the arm sent home if it can be."""
+def record(
+    config: RecordConfig,
+    on_step: Callable[[Progress], None] | None = None,
+    strategy: Strategy | None = None,
+    extra_metadata: Mapping[str, str] | None = None,
+) -> RecordSummary:
+    """Record one session; the log is finalised whatever happens.
+
+    ``strategy`` replaces the one ``config.strategy`` names (the replayer passes the recorded
+    operations this way); ``extra_metadata`` goes into the session description."""
     wall_start = time.perf_counter()
-    strategy = make_strategy(config.strategy, config.seed)
+    strategy = strategy or make_strategy(config.strategy, config.seed)
     rig, label = open_rig(config, strategy.arm_kind)
     if not config.log_truth:
         rig.truth = None
@@ -95,6 +103,7 @@ def record(config: RecordConfig, on_step: Callable[[Progress], None] | None = No
                 "theme": config.theme,
                 "app_label": label,
                 **{f"arm_calibration.{role}": st.arm_calibration_source for role, st in rig.stations.items()},
+                **(extra_metadata or {}),
             },
         )
         reader = TextReader()  # one OCR engine for every station: it is the largest thing in memory
