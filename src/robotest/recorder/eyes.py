@@ -15,11 +15,11 @@ from numpy.typing import NDArray
 
 from robotest.camera.base import Frame
 from robotest.perception.calibration import CameraCalibration, Undistorter
-from robotest.perception.compare import compare_screens
+from robotest.perception.compare import CompareConfig, compare_screens
 from robotest.perception.ocr import TextReader
-from robotest.perception.screen import ScreenTracker, rectify
+from robotest.perception.screen import ScreenConfig, ScreenTracker, rectify
 from robotest.perception.types import Comparison, ScreenDetection, Widget
-from robotest.perception.widgets import WidgetExtractor
+from robotest.perception.widgets import WidgetConfig, WidgetExtractor
 
 
 class ScreenKind(StrEnum):
@@ -112,11 +112,18 @@ class Eyes:
     """Perception state for one station."""
 
     def __init__(
-        self, calibration: CameraCalibration, reader: TextReader | None = None, app_label: str | None = None
+        self,
+        calibration: CameraCalibration,
+        reader: TextReader | None = None,
+        app_label: str | None = None,
+        screen: ScreenConfig | None = None,
+        widgets: WidgetConfig | None = None,
+        compare: CompareConfig | None = None,
     ) -> None:
         self.undistorter = Undistorter(calibration)
-        self.tracker = ScreenTracker()
-        self.extractor = WidgetExtractor(reader or TextReader())
+        self.tracker = ScreenTracker(config=screen or ScreenConfig())
+        self.extractor = WidgetExtractor(reader or TextReader(), widgets)
+        self.compare_config = compare or CompareConfig()
         self.app_label = app_label
 
     def look(self, frame: Frame) -> Look:
@@ -157,7 +164,7 @@ class Eyes:
         if before.rectified is None or after.rectified is None:
             same = before.rectified is None and after.rectified is None
             return Comparison(not same, 1.0 if same else 0.0, ())
-        comparison = compare_screens(before.rectified, after.rectified)
+        comparison = compare_screens(before.rectified, after.rectified, self.compare_config)
         regions = tuple(r for r in comparison.changed_regions if r.y1 > STATUS_BAND)
         if comparison.changed and not regions and comparison.changed_regions:
             return Comparison(False, comparison.similarity, ())

@@ -42,7 +42,7 @@ from robotest.recorder.eyes import Eyes, Look, ScreenKind, screens_agree
 from robotest.recorder.occlusion import CameraView
 from robotest.recorder.rig import Rig, Station
 from robotest.recorder.settle import SettleDetector, SettleParams, SharpnessGate, sharpness
-from robotest.recorder.sink import SessionSink, encode_jpeg
+from robotest.recorder.sink import SessionSink, decode_jpeg, encode_jpeg
 from robotest.schema import messages as msg
 
 DUT, REF = "dut", "ref"
@@ -519,7 +519,7 @@ class Recorder:
         deadline = clock.now_ns() + params.timeout_ns
         exposures: list[int] = []
         while True:
-            frame = self._shoot(state, exposures)
+            frame, logged = self._shoot(state, exposures)
             settled = detector.feed(frame.image, frame.stamp_ns)
             if settled or clock.now_ns() >= deadline:
                 break
@@ -536,22 +536,22 @@ class Recorder:
         for _ in range(MAX_RETAKES):  # a shaken or defocused photo would read as a changed screen
             if state.sharpness.acceptable(sharpness(frame.image, region)):
                 break
-            frame = self._shoot(state, exposures)
+            frame, logged = self._shoot(state, exposures)
         state.sharpness.remember(sharpness(frame.image, region))
-        look = self._perceive(state, frame)
+        # Perceive the photo as logged (JPEG), so that the analyzer re-perceiving the log sees the same.
+        look = self._perceive(state, Frame(decode_jpeg(logged), frame.stamp_ns))
         state.look = look
         self.sink.detection(role, frame.stamp_ns, look.detection)
         self.sink.widgets(role, frame.stamp_ns, look.widgets, look.fingerprint)
         self._log_truth(role, frame.stamp_ns)
         return look, sum(exposures)
 
-    def _shoot(self, state: _StationState, exposures: list[int]) -> Frame:
-        """One photo, logged; its exposure time is appended to ``exposures``."""
+    def _shoot(self, state: _StationState, exposures: list[int]) -> tuple[Frame, bytes]:
+        """One photo and its JPEG as logged; its exposure time is appended to ``exposures``."""
         start = self.rig.clock.now_ns()
         frame = state.station.camera.capture()
         exposures.append(self.rig.clock.now_ns() - start)
-        self.sink.frame(state.station.role, frame, state.station.camera_calibration)
-        return frame
+        return frame, self.sink.frame(state.station.role, frame, state.station.camera_calibration)
 
     def _perceive(self, state: _StationState, frame: Frame) -> Look:
         try:

@@ -32,6 +32,13 @@ def encode_jpeg(image: np.ndarray[Any, np.dtype[np.uint8]], quality: int = JPEG_
     return bytes(data.tobytes())
 
 
+def decode_jpeg(data: bytes) -> np.ndarray[Any, np.dtype[np.uint8]]:
+    image = cv2.imdecode(np.frombuffer(data, np.uint8), cv2.IMREAD_COLOR)
+    if image is None:
+        raise RecorderError(f"a JPEG of {len(data)} bytes did not decode")
+    return np.asarray(image, dtype=np.uint8)
+
+
 class SessionSink:
     """Writes the recorder's observations, decisions and actions; one method per kind of record."""
 
@@ -40,11 +47,14 @@ class SessionSink:
         self.arm_driver = arm_driver
         self._camera_info_logged: set[str] = set()
 
-    def frame(self, role: str, frame: Frame, calibration: CameraCalibration) -> None:
+    def frame(self, role: str, frame: Frame, calibration: CameraCalibration) -> bytes:
+        """Log a photo; returns the JPEG bytes written, so what is perceived is what the log holds."""
         if role not in self._camera_info_logged:
             self.camera_info(role, frame.stamp_ns, calibration)
-        record = msg.CompressedImage(frame.stamp_ns, f"{role}_camera", encode_jpeg(frame.image))
+        data = encode_jpeg(frame.image)
+        record = msg.CompressedImage(frame.stamp_ns, f"{role}_camera", data)
         self.writer.write(topics.camera_image(role), record, frame.stamp_ns)
+        return data
 
     def camera_info(self, role: str, stamp_ns: int, calibration: CameraCalibration) -> None:
         k = tuple(float(v) for row in calibration.camera_matrix for v in row)

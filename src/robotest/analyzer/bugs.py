@@ -1,0 +1,149 @@
+"""Bugs found in a session from what the camera saw: crashes (deduplicated) and compatibility bugs.
+
+A crash is a crash dialog the recorder recognised on a device (the ``crash`` event names the device
+and the photo). Two crashes are the same bug when the screen before the crash looked the same
+(its visual fingerprint) and the last operations that reached it were the same. A compatibility
+bug is an operation that changed the reference screen but not the device under test's
+(``compat_candidate`` events of a mirrored session); the same operation on the same screen is one
+bug however often it was tried. Nothing here reads simulator truth.
+"""
+
+from __future__ import annotations
+
+import bisect
+import hashlib
+from collections.abc import Sequence
+from dataclasses import dataclass, replace
+
+from robotest.analyzer.session import SessionLog, event_data
+from robotest.schema import messages as msg
+from robotest.schema.topics import ROLE_DUT, ROLE_REF
+
+POSITION_GRID = 0.05  # operations without a target text are told apart at this resolution
+
+
+@dataclass(frozen=True)
+class PathStep:
+    """One operation of a path, enough to replay it by hand or with ``robotest replay``."""
+
+    step: int
+    kind: str
+    x: float
+    y: float
+    target_text: str
+
+    @staticmethod
+    def of(op: msg.Operation) -> PathStep:
+        return PathStep(op.step, op.kind, op.x, op.y, op.target.text if op.target is not None else "")
+
+    @property
+    def signature(self) -> str:
+        """What makes two operations 'the same' for deduplication: kind and target (text or place)."""
+        if self.target_text.strip():
+            return f"{self.kind}:{self.target_text.strip().lower()}"
+        gx, gy = round(self.x / POSITION_GRID), round(self.y / POSITION_GRID)
+        return f"{self.kind}@{gx},{gy}"
+
+
+@dataclass(frozen=True)
+class CrashBug:
+    """A distinct crash, with the evidence of its first occurrence."""
+
+    key: str
+    role: str  # the device it crashed on
+    screen_fingerprint: str  # the visual state just before the crash
+    last_operations: tuple[PathStep, ...]
+    message: str  # the crash dialog's text
+    steps: tuple[int, ...]  # every step at which this crash was seen
+    before_frame_ns: int | None  # the device under test's settled photo before the crashing operation
+    after_frame_ns: int  # the photo showing the crash dialog
+    path: tuple[PathStep, ...]  # the operations from the app's (re)launch to the crash
+
+
+@dataclass(frozen=True)
+class CompatBug:
+    """An operation to which the reference responded and the device under test did not."""
+
+    key: str
+    screen_fingerprint: str  # the device under test's screen before the operation
+    operation: PathStep
+    steps: tuple[int, ...]
+    dut_before_ns: int | None
+    dut_after_ns: int
+    ref_before_ns: int | None
+    ref_after_ns: int
+
+
+def _key(*parts: str) -> str:
+    return hashlib.blake2b("\n".join(parts).encode(), digest_size=5).hexdigest()
+
+
+def _last_before(stamps: Sequence[int], time_ns: int) -> int | None:
+    index = bisect.bisect_left(stamps, time_ns)
+    return stamps[index - 1] if index else None
+
+
+def _int(value: object) -> int | None:
+    return value if isinstance(value, int) and not isinstance(value, bool) else None
+
+
+def find_crash_bugs(log: SessionLog, last_operations: int = 1) -> list[CrashBug]:
+    """Crash bugs seen on any device of the session, deduplicated, in the order first seen."""
+    settled = {role: log.settled_stamps(role) for role in log.roles}
+    fingerprints = {w.stamp_ns: w.screen_fingerprint for role in log.roles for w in log.widgets.get(role, ())}
+    main = log.main_operations
+    op_stamps = [op.stamp_ns for op in main]
+    resets: dict[str, list[int]] = {role: [] for role in log.roles}  # the app starts afresh on that device
+    found: dict[str, CrashBug] = {}
+    for event in log.events:
+        data = event_data(event)
+        role = str(data.get("role", ROLE_DUT))
+        if event.kind == "app_relaunched" and role in resets:
+            resets[role].append(event.stamp_ns)
+        if event.kind != "crash" or role not in settled:
+            continue
+        frame_ns = _int(data.get("frame_ns")) or event.stamp_ns
+        crash_index = bisect.bisect_left(op_stamps, frame_ns)  # operations before the crash photo
+        since = resets[role][-1] if resets[role] else -1
+        path = tuple(PathStep.of(op) for op in main[:crash_index] if op.stamp_ns > since)
+        crashing = main[crash_index - 1] if crash_index else None
+        before = _last_before(settled[role], crashing.stamp_ns) if crashing is not None else None
+        fingerprint = fingerprints.get(before, "") if before is not None else ""
+        tail = path[-last_operations:] if last_operations else ()
+        key = _key("crash", role, fingerprint, *(p.signature for p in tail))
+        if key in found:
+            found[key] = replace(found[key], steps=(*found[key].steps, event.step))
+        else:
+            found[key] = CrashBug(
+                key, role, fingerprint, tail, event.message, (event.step,), before, frame_ns, path
+            )
+        resets[role].append(event.stamp_ns)
+    return list(found.values())
+
+
+def find_compat_bugs(log: SessionLog) -> list[CompatBug]:
+    """Compatibility bugs of a mirrored session (device under test + reference), deduplicated."""
+    dut_settled = log.settled_stamps(ROLE_DUT)
+    ref_settled = log.settled_stamps(ROLE_REF)
+    fingerprints = {w.stamp_ns: w.screen_fingerprint for w in log.widgets.get(ROLE_DUT, ())}
+    by_step = {op.step: op for op in log.main_operations}
+    found: dict[str, CompatBug] = {}
+    for event in log.events:
+        if event.kind != "compat_candidate" or event.step not in by_step:
+            continue
+        data = event_data(event)
+        op = by_step[event.step]
+        dut_before = _last_before(dut_settled, op.stamp_ns)
+        ref_before = _last_before(ref_settled, op.stamp_ns)
+        dut_after = _int(data.get("dut_frame_ns")) or (dut_settled[-1] if dut_settled else event.stamp_ns)
+        ref_after = _int(data.get("ref_frame_ns")) or (ref_settled[-1] if ref_settled else event.stamp_ns)
+        fingerprint = fingerprints.get(dut_before, "") if dut_before is not None else ""
+        step = PathStep.of(op)
+        key = _key("compat", fingerprint, step.signature)
+        if key in found:
+            found[key] = replace(found[key], steps=(*found[key].steps, event.step))
+        else:
+            found[key] = CompatBug(
+                key, fingerprint, step, (event.step,), dut_before, dut_after, ref_before, ref_after
+            )
+    return list(found.values())
