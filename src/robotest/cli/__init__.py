@@ -49,16 +49,25 @@ def _mount() -> None:
     app.add_typer(sim.apps_app, name="apps")
     app.add_typer(gallery.app, name="sim")
     from robotest.cli import calibrate
+    from robotest.cli.calibrate_arm import arm_command
 
+    calibrate.app.command("arm")(arm_command)
     app.add_typer(calibrate.app, name="calibrate")
     from robotest.cli.record import record_command
 
     app.command("record")(record_command)
+    from robotest.cli.replay import diff_command, replay_command
+
+    app.command("replay")(replay_command)
+    app.command("diff")(diff_command)
     from robotest.cli.analyze import analyze_command
     from robotest.cli.view import view_command
 
     app.command("analyze")(analyze_command)
     app.command("view")(view_command)
+    from robotest.cli.demo import demo_command
+
+    app.command("demo")(demo_command)
 
 
 _mount()

@@ -12,9 +12,35 @@ from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, T
 from robotest.clock import seconds_to_ns
 from robotest.errors import ConfigError
 from robotest.explore.base import strategy_names
-from robotest.recorder.loop import Budget
+from robotest.recorder.loop import Budget, RecordSummary
 from robotest.recorder.loop import Progress as SessionProgress
 from robotest.recorder.record import RecordConfig, record
+
+
+def record_with_progress(config: RecordConfig, console: Console) -> RecordSummary:
+    """Record with a progress bar: steps (or clock seconds), screens, crashes, compatibility, travel."""
+    steps = config.budget.steps
+    duration_s = config.budget.duration_ns / 1e9 if config.budget.duration_ns is not None else None
+    total = float(steps) if steps is not None else duration_s
+    columns = (
+        TextColumn("[bold]recording"),
+        BarColumn(),
+        MofNCompleteColumn() if steps is not None else TextColumn("{task.completed:.0f}/{task.total:.0f} s"),
+        TextColumn("{task.fields[stats]}"),
+        TimeElapsedColumn(),
+    )
+    with Progress(*columns, console=console, transient=False) as bar:
+        task = bar.add_task("record", total=total, stats="")
+
+        def on_step(progress: SessionProgress) -> None:
+            done = progress.steps if steps is not None else progress.elapsed_ns / 1e9
+            stats = (
+                f"screens {len(progress.screens)} · crashes {progress.crashes} · "
+                f"compat {progress.compat_candidates} · travel {progress.travel_mm:.0f} mm"
+            )
+            bar.update(task, completed=min(done, total or done), stats=stats)
+
+        return record(config, on_step)
 
 
 def record_command(
@@ -62,30 +88,10 @@ def record_command(
         log_truth=not no_truth,
     )
     console = Console(stderr=True)
-    total = steps if steps is not None else duration
-    unit = "steps" if steps is not None else "s"
-    columns = (
-        TextColumn("[bold]recording"),
-        BarColumn(),
-        MofNCompleteColumn() if steps is not None else TextColumn("{task.completed:.0f}/{task.total:.0f} s"),
-        TextColumn("{task.fields[stats]}"),
-        TimeElapsedColumn(),
-    )
-    with Progress(*columns, console=console, transient=False) as bar:
-        task = bar.add_task("record", total=total, stats="")
-
-        def on_step(progress: SessionProgress) -> None:
-            done = progress.steps if steps is not None else progress.elapsed_ns / 1e9
-            stats = (
-                f"screens {len(progress.screens)} · crashes {progress.crashes} · "
-                f"compat {progress.compat_candidates} · travel {progress.travel_mm:.0f} mm"
-            )
-            bar.update(task, completed=min(done, total or done), stats=stats)
-
-        summary = record(config, on_step)
+    summary = record_with_progress(config, console)
     state = "interrupted, log finalised" if summary.interrupted else "done"
     console.print(
-        f"[bold]{state}[/]: {summary.steps} steps ({unit} budget), {summary.screens} screens, "
+        f"[bold]{state}[/]: {summary.steps} steps, {summary.screens} screens, "
         f"{summary.crashes} crashes, {summary.compat_candidates} compatibility candidates, "
         f"travel {summary.travel_mm:.0f} mm, {summary.clock_s:.0f} s of clock in {summary.wall_s:.0f} s wall"
     )

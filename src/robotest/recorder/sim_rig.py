@@ -7,19 +7,22 @@ wrapped into a :class:`~robotest.recorder.rig.TruthSource` that only the ``/sim`
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Literal
 
 import yaml
 
 from robotest.arm.safety import SafetyEnvelope
 from robotest.arm.screen_map import ScreenToDesk
+from robotest.errors import CalibrationError
 from robotest.perception.calibration import CameraCalibration, calibrate_camera
+from robotest.recorder.armcal import ArmCalibration, ArmCalibrationParams, calibrate_arm
 from robotest.recorder.rig import MonkeyDoor, Rig, Station, four_dof_links, gantry_links
 from robotest.schema import messages as msg
 from robotest.schema import topics
 from robotest.schema.session import Attachment
 from robotest.sim.camera_model import Chessboard
+from robotest.sim.profiles import load_profile
 from robotest.sim.rig import GANTRY_RAIL_Z_MM, MonkeyInjector, SimRig, SimRigConfig, SimTruth, build_sim_rig
 
 ArmKind = Literal["4dof", "gantry", "none"]
@@ -110,13 +113,36 @@ def calibrate_sim_camera(sim: SimRig, role: str) -> CameraCalibration:
 
 
 def placement_screen_map(sim: SimRig, role: str) -> ScreenToDesk:
-    """The screen's desk position from the simulated placement (a perfectly measured rig)."""
+    """The screen's desk position from the simulated placement. Only for the gantry baseline, which
+    ``calibrate arm`` does not drive (its stylus hangs under its carriage, hidden from the camera)."""
     frame = sim.truth.station(role).panel_frame
     corners = frame.screen_corners_desk()  # TL, TR, BR, BL
     z = corners[:, 2]
     plain = ScreenToDesk.from_corners(tuple((float(c[0]), float(c[1])) for c in corners), float(z.mean()))
     slope = (float((z[1] + z[2] - z[0] - z[3]) / 2), float((z[2] + z[3] - z[0] - z[1]) / 2))
     return ScreenToDesk(plain.homography, plain.glass_z_mm, slope)
+
+
+def calibrate_sim_arm(
+    sim: SimRig, role: str, camera_calibration: CameraCalibration, envelope: SafetyEnvelope
+) -> ArmCalibration:
+    """``calibrate arm`` on the simulated rig, as a user would run it: the camera and the arm only.
+    The glass height is the device profile's body thickness (a public spec of the chosen device)."""
+    glass_z_mm = load_profile(sim.config.profiles[role]).body_thickness_mm
+    default = ArmCalibrationParams()
+    # What a refusal's message advises a user, in turn: more points, then a finer grid (slower, but the
+    # session can start). The last refusal stands.
+    attempts = (
+        default,
+        replace(default, max_points=2 * default.max_points),
+        replace(default, max_points=3 * default.max_points, fine_spacing_mm=default.fine_spacing_mm / 2),
+    )
+    for params in attempts[:-1]:
+        try:
+            return calibrate_arm(sim.arm, sim.cameras[role], camera_calibration, glass_z_mm, envelope, params)
+        except CalibrationError:
+            continue
+    return calibrate_arm(sim.arm, sim.cameras[role], camera_calibration, glass_z_mm, envelope, attempts[-1])
 
 
 def open_sim_rig(request: SimRigRequest) -> Rig:
@@ -132,19 +158,33 @@ def open_sim_rig(request: SimRigRequest) -> Rig:
     )
     stations: dict[str, Station] = {}
     attachments: list[Attachment] = []
+    calibrated: list[Station] = []  # devices already placed: the next calibration keeps clear of them
     for role, camera in sim.cameras.items():
         profile = sim.config.profiles[role]
         calibration = calibrate_sim_camera(sim, role)
-        screen_map = placement_screen_map(sim, role)
+        if request.arm_kind == "gantry":
+            screen_map, source = placement_screen_map(sim, role), "sim-placement"
+        else:
+            limits = SafetyEnvelope(devices=tuple(st.surface for st in calibrated))
+            arm_calibration = calibrate_sim_arm(sim, role, calibration, limits)
+            screen_map, source = arm_calibration.screen_map, "calibrate-arm"
+            attachments.append(
+                Attachment(
+                    f"calibration/{role}_arm.yaml",
+                    yaml.safe_dump(arm_calibration.to_dict(), sort_keys=False).encode(),
+                    "application/yaml",
+                )
+            )
         stations[role] = Station(
             role,
             profile,
             camera,
             calibration,
             screen_map,
-            "sim-placement",
-            body_margin_mm=sim.truth.station(role).panel_frame.geometry.bezel_mm,
+            source,
+            body_margin_mm=load_profile(profile).bezel_mm,
         )
+        calibrated.append(stations[role])
         attachments.append(
             Attachment(
                 f"calibration/{role}_camera.yaml",
@@ -152,6 +192,9 @@ def open_sim_rig(request: SimRigRequest) -> Rig:
                 "application/yaml",
             )
         )
+    # The calibration's moves happened before the session: they are not part of its log.
+    sim.arm.telemetry.drain_exchanges()
+    sim.arm.telemetry.drain_joint_samples()
     # The gantry enforces its own axis limits; the envelope describes the 4-DOF arm's workspace.
     envelope = (
         None
