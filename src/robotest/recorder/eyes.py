@@ -157,13 +157,13 @@ class Eyes:
         )
 
     def compare(self, before: Look, after: Look) -> Comparison:
-        """Whether the screen responded between two looks; losing or finding the screen is a change.
+        """Whether the screen responded between two looks.
 
-        Changes confined to the status bar band (the clock ticking, the battery draining) happen with or
-        without an operation, so they are not a response."""
+        Without a screen in one of the photos nothing can be told: that is no evidence of a response
+        (the step's outcome says the screen was lost). Changes confined to the status bar band (the
+        clock ticking, the battery draining) happen with or without an operation: not a response."""
         if before.rectified is None or after.rectified is None:
-            same = before.rectified is None and after.rectified is None
-            return Comparison(not same, 1.0 if same else 0.0, ())
+            return Comparison(False, 0.0, ())
         comparison = compare_screens(before.rectified, after.rectified, self.compare_config)
         regions = tuple(r for r in comparison.changed_regions if r.y1 > STATUS_BAND)
         if comparison.changed and not regions and comparison.changed_regions:

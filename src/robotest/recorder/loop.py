@@ -48,6 +48,7 @@ from robotest.schema import messages as msg
 DUT, REF = "dut", "ref"
 RETREAT_CLEARANCE_MM = 12.0  # beyond the device body when the arm steps out of the camera's view
 RETREAT_HEIGHT_MM = 30.0  # above the glass while the photo is taken
+SCREEN_LOST = "screen_lost"  # a step outcome: a photo before or after the operation shows no screen
 MAX_RETAKES = 2  # photos retaken when one comes out blurred
 UNCHANGED_BEFORE_FROZEN = 6  # consecutive operations without any response before the app counts as frozen
 
@@ -216,7 +217,7 @@ class Recorder:
         dut_changed, _ = self._perform(step, DUT, decision, guidance_ns)
         if REF in self.states:
             ref_changed, ref_regions = self._perform(step, REF, decision, 0)
-            if in_sync:
+            if in_sync and dut_changed is not None and ref_changed is not None:
                 self._classify_mirror(step, decision, dut_changed, ref_changed, ref_regions)
             else:
                 self._event(
@@ -230,9 +231,9 @@ class Recorder:
 
     def _perform(
         self, step: int, role: str, decision: Decision, guidance_ns: int
-    ) -> tuple[bool, tuple[ScreenBox, ...]]:
-        """Do ``decision`` on one device, photograph its response and log the step: whether it changed,
-        and where."""
+    ) -> tuple[bool | None, tuple[ScreenBox, ...]]:
+        """Do ``decision`` on one device, photograph its response and log the step: whether it changed
+        (None when the screen was lost in a photo, so nobody can tell), and where."""
         state = self.states[role]
         before = self._require_look(state)
         act = self._act(state, decision, step)
@@ -245,8 +246,8 @@ class Recorder:
         if after.fingerprint:
             self.progress.screens.add(after.fingerprint) if role == DUT else None
         outcome = act.refused or ("changed" if changed else "no_change")
-        if not after.detection.found:
-            outcome = "screen_lost"
+        if not (before.detection.found and after.detection.found):
+            outcome = SCREEN_LOST
         record = msg.StepResult(
             self.rig.clock.now_ns(),
             step,
@@ -266,7 +267,7 @@ class Recorder:
         self.sink.step(role, record)
         if role == DUT:
             self.progress.travel_mm = state.travel_mm
-        return changed, comparison.changed_regions
+        return (changed if outcome != SCREEN_LOST else None), comparison.changed_regions
 
     def _classify_mirror(
         self,

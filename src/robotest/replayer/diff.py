@@ -65,7 +65,12 @@ def _operations(reader: SessionReader) -> dict[int, msg.Operation]:
 
 
 def _changes(reader: SessionReader) -> dict[int, bool]:
-    return {s.step: s.changed for s in reader.records(topics.step(topics.ROLE_DUT), msg.StepResult)}
+    """Whether each step changed the screen; steps that lost the screen in a photo tell nothing."""
+    return {
+        s.step: s.changed
+        for s in reader.records(topics.step(topics.ROLE_DUT), msg.StepResult)
+        if s.outcome != "screen_lost"
+    }
 
 
 def _missing_steps(reader: SessionReader) -> set[int]:

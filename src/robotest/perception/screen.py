@@ -1,0 +1,898 @@
+"""Screen recognition: where the device's screen is in an undistorted photo, which way is up, and
+the homography to a rectified screen image.
+
+Candidates come from three kinds of evidence on a downscaled copy (edge contours, bright regions of
+the HSV value channel, dense-edge regions) and are scored so desk decoys lose: a screen is emissive,
+framed by a darker uniform bezel, textured by its UI and rectangular. The winner's sides are then
+re-located at full resolution from gradient profiles across each side, and fitted robustly (outliers
+come from the arm, a notch or rounded corners), and the corners are the side lines' intersections.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import cv2
+import numpy as np
+from numpy.typing import NDArray
+
+from robotest.errors import PerceptionError
+from robotest.perception._image import BgrImage, GreyImage, as_bgr, value_channel
+from robotest.perception.types import ScreenDetection
+
+Quad = NDArray[np.float64]  # 4 x 2, TL, TR, BR, BL
+UpScorer = Callable[[BgrImage], float]  # rectified screen -> evidence that it is upright (higher = more)
+
+
+@dataclass(frozen=True, slots=True)
+class ScreenConfig:
+    """How to look for the screen; the defaults need no per-device configuration."""
+
+    work_long_side: int = 640  # candidate search runs on a copy this large
+    rectified_long_side: int = 960  # long side of the rectified screen image
+    orientation: str = "auto"  # "auto", "portrait" or "landscape": the UI's orientation if known
+    screen_size_mm: tuple[float, float] | None = None  # (width, height) of the active area if known
+    min_area_fraction: float = 0.01
+    max_area_fraction: float = 0.92
+    min_score: float = 0.35
+    side_samples: int = 48
+
+    def __post_init__(self) -> None:
+        if self.orientation not in ("auto", "portrait", "landscape"):
+            raise PerceptionError(
+                "ScreenConfig.orientation must be 'auto', 'portrait' or 'landscape', "
+                f"got {self.orientation!r}"
+            )
+        if not 160 <= self.work_long_side <= 4096:
+            raise PerceptionError(
+                f"ScreenConfig.work_long_side must be in 160..4096, got {self.work_long_side}"
+            )
+        if not 64 <= self.rectified_long_side <= 4096:
+            raise PerceptionError(
+                f"ScreenConfig.rectified_long_side must be in 64..4096, got {self.rectified_long_side}"
+            )
+        if not 0 < self.min_area_fraction < self.max_area_fraction <= 1:
+            raise PerceptionError("ScreenConfig needs 0 < min_area_fraction < max_area_fraction <= 1")
+        if not 0 <= self.min_score <= 1:
+            raise PerceptionError(f"ScreenConfig.min_score must be in 0..1, got {self.min_score}")
+        if self.screen_size_mm is not None and min(self.screen_size_mm) <= 0:
+            raise PerceptionError(f"ScreenConfig.screen_size_mm must be positive, got {self.screen_size_mm}")
+        if self.side_samples < 12:
+            raise PerceptionError(f"ScreenConfig.side_samples must be >= 12, got {self.side_samples}")
+
+
+# ---------------------------------------------------------------------------------------------- geometry
+
+
+def polygon_area(points: NDArray[np.float64]) -> float:
+    """Signed shoelace area; positive when the points run clockwise on screen (y down)."""
+    x, y = points[:, 0], points[:, 1]
+    return float(0.5 * (np.dot(x, np.roll(y, -1)) - np.dot(np.roll(x, -1), y)))
+
+
+def _line_intersection(
+    p1: NDArray[np.float64], p2: NDArray[np.float64], p3: NDArray[np.float64], p4: NDArray[np.float64]
+) -> NDArray[np.float64] | None:
+    d1, d2 = p2 - p1, p4 - p3
+    denom = d1[0] * d2[1] - d1[1] * d2[0]
+    if abs(denom) < 1e-9:
+        return None
+    t = ((p3[0] - p1[0]) * d2[1] - (p3[1] - p1[1]) * d2[0]) / denom
+    return np.asarray(p1 + t * d1, dtype=np.float64)
+
+
+def reduce_to_quad(polygon: NDArray[np.float64]) -> Quad | None:
+    """The quadrilateral enclosing a convex polygon found by repeatedly extending the neighbours of
+    the edge whose removal adds the least area (a cut corner becomes a corner again)."""
+    pts = [np.asarray(p, dtype=np.float64) for p in polygon]
+    while len(pts) > 4:
+        n = len(pts)
+        best: tuple[float, int, NDArray[np.float64]] | None = None
+        for i in range(n):
+            a, b, c, d = pts[i - 1], pts[i], pts[(i + 1) % n], pts[(i + 2) % n]
+            x = _line_intersection(a, b, c, d)
+            if x is None:
+                continue
+            added = abs(polygon_area(np.array([b, x, c])))
+            # the intersection must lie beyond the removed edge, not behind it
+            if np.dot(x - b, b - a) < 0 or np.dot(x - c, c - d) < 0:
+                continue
+            if best is None or added < best[0]:
+                best = (added, i, x)
+        if best is None:
+            return None
+        _, i, x = best
+        j = (i + 1) % n
+        pts[i] = x
+        del pts[j]
+    if len(pts) != 4:
+        return None
+    quad = np.array(pts, dtype=np.float64)
+    return quad if polygon_area(quad) > 0 else quad[::-1].copy()
+
+
+def _interior_angles_deg(quad: Quad) -> NDArray[np.float64]:
+    prev = np.roll(quad, 1, axis=0) - quad
+    nxt = np.roll(quad, -1, axis=0) - quad
+    cos = (prev * nxt).sum(1) / (np.linalg.norm(prev, axis=1) * np.linalg.norm(nxt, axis=1) + 1e-9)
+    return np.asarray(np.degrees(np.arccos(np.clip(cos, -1, 1))), dtype=np.float64)
+
+
+def side_lengths(quad: Quad) -> NDArray[np.float64]:
+    return np.asarray(np.linalg.norm(np.roll(quad, -1, axis=0) - quad, axis=1), dtype=np.float64)
+
+
+# ---------------------------------------------------------------------------------------------- candidates
+
+
+@dataclass(frozen=True, slots=True)
+class _Candidate:
+    quad: Quad  # in work-image px, clockwise
+    fill: float  # region area / quad area
+
+
+def _candidates(value_small: GreyImage, config: ScreenConfig) -> list[_Candidate]:
+    h, w = value_small.shape
+    image_area = float(h * w)
+    blurred = np.asarray(cv2.GaussianBlur(value_small, (5, 5), 0), dtype=np.uint8)
+    edges = np.asarray(cv2.Canny(blurred, 20, 60), dtype=np.uint8)
+    masks: list[GreyImage] = []
+    masks.append(np.asarray(cv2.dilate(edges, np.ones((3, 3), np.uint8)), dtype=np.uint8))
+    _, bright = cv2.threshold(blurred, 0, 255, cv2.THRESH_BINARY | cv2.THRESH_OTSU)
+    masks.append(np.asarray(cv2.morphologyEx(bright, cv2.MORPH_CLOSE, np.ones((9, 9), np.uint8)), np.uint8))
+    dense = cv2.morphologyEx(edges, cv2.MORPH_CLOSE, np.ones((15, 15), np.uint8))
+    masks.append(np.asarray(cv2.morphologyEx(dense, cv2.MORPH_OPEN, np.ones((5, 5), np.uint8)), np.uint8))
+    found: list[_Candidate] = []
+    for index, mask in enumerate(masks):
+        mode = cv2.RETR_LIST if index == 0 else cv2.RETR_EXTERNAL
+        contours, _ = cv2.findContours(mask, mode, cv2.CHAIN_APPROX_SIMPLE)
+        for contour in contours:
+            area = cv2.contourArea(contour)
+            if area < config.min_area_fraction * image_area * 0.5:
+                continue
+            hull = cv2.convexHull(contour)
+            hull_area = cv2.contourArea(hull)
+            if hull_area > config.max_area_fraction * image_area:
+                continue
+            approx = cv2.approxPolyDP(hull, 0.01 * cv2.arcLength(hull, True), True).reshape(-1, 2)
+            if len(approx) < 4:
+                continue
+            quad = reduce_to_quad(approx.astype(np.float64))
+            if quad is None:
+                continue
+            quad_area = polygon_area(quad)
+            if (
+                not config.min_area_fraction * image_area
+                <= quad_area
+                <= config.max_area_fraction * image_area
+            ):
+                continue
+            if (
+                np.any(quad < -0.05 * max(h, w))
+                or np.any(quad[:, 0] > w * 1.05)
+                or np.any(quad[:, 1] > h * 1.05)
+            ):
+                continue
+            found.append(_Candidate(quad, float(min(1.0, area / quad_area))))
+    found.extend(_framed_regions(blurred, config))
+    found.extend(_dark_bodies(value_small, config))
+    return _dedupe(found)
+
+
+def _dark_bodies(blurred: GreyImage, config: ScreenConfig) -> list[_Candidate]:
+    """Dark, compact blobs: device bodies (with the screen inside when it is dark or framed); the
+    screen is then found inside them. Dark slabs on the desk come out too and lose on texture."""
+    h, w = blurred.shape
+    image_area = float(h * w)
+    dark = (blurred < 70).astype(np.uint8) * 255
+    # closed: a thin bezel ring stays whole; opened: a body touching a dark slab comes apart
+    closed = cv2.morphologyEx(dark, cv2.MORPH_CLOSE, np.ones((5, 5), np.uint8))
+    opened = cv2.morphologyEx(closed, cv2.MORPH_OPEN, cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (9, 9)))
+    contours = [
+        c
+        for mask in (closed, opened)
+        for c in cv2.findContours(mask, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_SIMPLE)[0]
+    ]
+    found: list[_Candidate] = []
+    for contour in contours:
+        area = cv2.contourArea(contour)
+        if area < config.min_area_fraction * image_area:
+            continue
+        quad = _quad_of_points(np.asarray(contour, dtype=np.int32))
+        if quad is None:
+            continue
+        quad_area = polygon_area(quad)
+        if config.min_area_fraction * image_area <= quad_area <= config.max_area_fraction * image_area:
+            found.append(_Candidate(quad, float(min(1.0, area / quad_area))))
+    return found
+
+
+def _quad_of_points(points: NDArray[np.int32]) -> Quad | None:
+    hull = cv2.convexHull(points)
+    approx = cv2.approxPolyDP(hull, 0.01 * cv2.arcLength(hull, True), True).reshape(-1, 2)
+    return reduce_to_quad(approx.astype(np.float64)) if len(approx) >= 4 else None
+
+
+def _framed_regions(blurred: GreyImage, config: ScreenConfig) -> list[_Candidate]:
+    """Regions enclosed by a uniform dark frame (a bezel): robust to the arm or a sheet of paper
+    touching the device, which merge the device's outline with theirs."""
+    h, w = blurred.shape
+    image_area = float(h * w)
+    f = blurred.astype(np.float32)
+    mean = cv2.blur(f, (5, 5))
+    std = np.sqrt(np.maximum(cv2.blur(f * f, (5, 5)) - mean * mean, 0))
+    edges = cv2.dilate(cv2.Canny(blurred, 8, 24), np.ones((3, 3), np.uint8))
+    frame = ((f < 90) & (std < 4.0) & (edges == 0)).astype(np.uint8)
+    _, labels, stats, _ = cv2.connectedComponentsWithStats(frame, connectivity=8)
+    found: list[_Candidate] = []
+    order = np.argsort(-stats[1:, cv2.CC_STAT_AREA]) + 1
+    for label in order[:12]:
+        if stats[label, cv2.CC_STAT_AREA] < 0.002 * image_area:
+            break
+        x, y, bw, bh = stats[label, :4]
+        component = (labels[y : y + bh, x : x + bw] == label).astype(np.uint8)
+        pts = cv2.findNonZero(component)
+        if pts is None:
+            continue
+        hull = cv2.convexHull(pts)
+        hull_mask = np.zeros_like(component)
+        cv2.fillConvexPoly(hull_mask, hull, 1)
+        inside = (hull_mask > 0) & (component == 0)
+        if inside.sum() < max(config.min_area_fraction * image_area, 0.5 * hull_mask.sum()):
+            continue  # a solid dark object, not a frame
+        _, inner_labels, inner_stats, _ = cv2.connectedComponentsWithStats(
+            inside.astype(np.uint8), connectivity=4
+        )
+        biggest = 1 + int(np.argmax(inner_stats[1:, cv2.CC_STAT_AREA]))
+        inner_pts = cv2.findNonZero((inner_labels == biggest).astype(np.uint8))
+        if inner_pts is None:
+            continue
+        quad = _quad_of_points(inner_pts + np.array([x, y], np.int32))
+        if quad is None:
+            continue
+        area = polygon_area(quad)
+        if config.min_area_fraction * image_area <= area <= config.max_area_fraction * image_area:
+            found.append(_Candidate(quad, float(min(1.0, inner_stats[biggest, cv2.CC_STAT_AREA] / area))))
+    return found
+
+
+def _dedupe(candidates: list[_Candidate]) -> list[_Candidate]:
+    kept: list[_Candidate] = []
+    for cand in sorted(candidates, key=lambda c: -c.fill):
+        scale = math.sqrt(abs(polygon_area(cand.quad)))
+        if all(_quad_distance(cand.quad, k.quad) > 0.03 * scale for k in kept):
+            kept.append(cand)
+    return kept[:40]
+
+
+def _quad_distance(a: Quad, b: Quad) -> float:
+    """Mean corner distance under the best cyclic correspondence."""
+    return min(float(np.linalg.norm(a - np.roll(b, k, axis=0), axis=1).mean()) for k in range(4))
+
+
+def _score(value_small: GreyImage, edges_small: GreyImage, cand: _Candidate) -> float:
+    """How screen-like a quadrilateral is, 0..1: border contrast (emissive inside, darker frame), the
+    same frame on every side, UI texture inside and none right outside, rectangular shape."""
+    quad = cand.quad
+    size = math.sqrt(abs(polygon_area(quad)))
+    band = max(2.0, 0.04 * size)
+    centre = quad.mean(axis=0)
+    radius = float(np.linalg.norm(quad - centre, axis=1).mean())
+
+    def scaled(factor: float) -> NDArray[np.float64]:
+        return np.asarray(centre + (quad - centre) * factor, dtype=np.float64)
+
+    wide = scaled(1 + 7 * band / radius)
+    x0, y0 = np.floor(wide.min(0)).astype(int) - 1
+    x1, y1 = np.ceil(wide.max(0)).astype(int) + 2
+    h, w = value_small.shape
+    x0, y0, x1, y1 = max(0, x0), max(0, y0), min(w, x1), min(h, y1)
+    if x1 - x0 < 8 or y1 - y0 < 8:
+        return 0.0
+    value = value_small[y0:y1, x0:x1]
+    edges = edges_small[y0:y1, x0:x1] > 0
+    offset = np.array([x0, y0], np.float64)
+
+    def mask_of(poly: NDArray[np.float64]) -> NDArray[np.bool_]:
+        m = np.zeros(value.shape, np.uint8)
+        cv2.fillConvexPoly(m, np.round(poly - offset).astype(np.int32).reshape(-1, 1, 2), 255)
+        return m > 0
+
+    full = mask_of(quad)
+    interior = mask_of(scaled(1 - band / radius))
+    outer = scaled(1 + band / radius)
+    ring_sides = []
+    side_changes = []
+    for i in range(4):
+        j = (i + 1) % 4
+        side = mask_of(np.array([quad[i], quad[j], outer[j], outer[i]])) & ~full
+        if side.sum() >= 3:
+            ring_sides.append(value[side])
+            # a screen's frame ends in the desk a little further out on every side; a part of a screen
+            # (an app bar, the half above a dark panel) has more screen beyond its cut side
+            level = float(np.median(value[side]))
+            change = 0.0
+            for k in range(2, 7):
+                a_, b_ = scaled(1 + k * band / radius), scaled(1 + (k + 1) * band / radius)
+                far = mask_of(np.array([b_[i], b_[j], a_[j], a_[i]]))
+                far &= ~mask_of(a_)
+                if far.sum() >= 3:
+                    change = max(change, abs(float(np.median(value[far])) - level))
+            side_changes.append(change)
+    inside_band = full & ~interior
+    wide_ring = mask_of(wide) & ~full
+    if inside_band.sum() < 10 or len(ring_sides) < 3 or interior.sum() < 50:
+        return 0.0
+    ring = np.concatenate(ring_sides)
+    side_means = np.array([float(r.mean()) for r in ring_sides])
+    v_band, v_ring = float(value[inside_band].mean()), float(ring.mean())
+    texture = float(edges[interior].mean())
+    # UI texture right outside means the quad is a part of a screen (an app bar, a dialog), not all of it
+    outside_texture = float(edges[wide_ring].mean()) if wide_ring.any() else 0.0
+    contrast = min(1.0, max(0.0, (v_band - v_ring) / 50.0))
+    emissive = min(1.0, max(0.0, (float(np.percentile(value[interior], 90)) - v_ring) / 80.0))
+    tex = min(1.0, texture / 0.06)
+    same_frame = max(0.0, 1.0 - float(side_means.max() - side_means.min()) / 60.0)
+    uniform_frame = min(1.0, max(0.0, 1.0 - float(np.median([r.std() for r in ring_sides])) / 35.0))
+    contained = max(0.0, 1.0 - outside_texture / max(0.02, 0.5 * texture))
+    angles = _interior_angles_deg(quad)
+    rect = float(max(0.0, 1.0 - np.abs(angles - 90).max() / 35.0)) * cand.fill
+    framed = min(1.0, min(side_changes) / 30.0) if len(side_changes) == 4 else 0.0
+    return (
+        0.15 * contrast
+        + 0.1 * emissive
+        + 0.15 * tex
+        + 0.1 * same_frame
+        + 0.05 * uniform_frame
+        + 0.1 * rect
+        + 0.15 * contained
+        + 0.2 * framed
+    )
+
+
+# ---------------------------------------------------------------------------------------------- refinement
+
+
+@dataclass(frozen=True, slots=True)
+class _SideFit:
+    point: NDArray[np.float64]
+    direction: NDArray[np.float64]
+    inlier_fraction: float
+    strength: float  # median gradient magnitude at the found edge
+    offset: float  # median offset of the edge from the side searched around (outward positive)
+
+
+def _profiles(
+    value_f: NDArray[np.float32],
+    a: NDArray[np.float64],
+    b: NDArray[np.float64],
+    offsets: NDArray[np.float64],
+    samples: int,
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float32]]:
+    """Brightness profiles across side a->b: (base points, tangent, outward normal, samples x offsets)."""
+    tangent = (b - a) / float(np.linalg.norm(b - a))
+    normal = np.array([tangent[1], -tangent[0]], dtype=np.float64)  # outward for a clockwise quad (y down)
+    ts = np.linspace(0.1, 0.9, samples)
+    base = a[None, :] + ts[:, None] * (b - a)[None, :]
+    profiles = np.zeros((samples, len(offsets)), np.float32)
+    shifts = (-3.0, -1.5, 0.0, 1.5, 3.0)  # average parallel profiles against noise and JPEG blocks
+    for shift in shifts:
+        pts = base[:, None, :] + shift * tangent + offsets[None, :, None] * normal[None, None, :]
+        profiles += cv2.remap(
+            value_f,
+            pts[..., 0].astype(np.float32),
+            pts[..., 1].astype(np.float32),
+            cv2.INTER_LINEAR,
+            borderMode=cv2.BORDER_REPLICATE,
+        )
+    return base, tangent, normal, np.asarray(profiles / len(shifts), dtype=np.float32)
+
+
+def _fit_side(
+    value_f: NDArray[np.float32],
+    a: NDArray[np.float64],
+    b: NDArray[np.float64],
+    low: float,
+    high: float,
+    samples: int,
+    falling_only: bool = False,
+    outermost: bool = False,
+) -> _SideFit | None:
+    """Fit the strongest straight edge parallel to side a->b between offsets ``low``..``high`` px."""
+    if float(np.linalg.norm(b - a)) < 8:
+        return None
+    offsets = np.arange(low, high + 0.01, 0.5)
+    base, tangent, normal, profiles = _profiles(value_f, a, b, offsets, samples)
+    grad = np.gradient(profiles, axis=1)
+    # an emissive screen is brighter than its frame: brightness falls when crossing outward; where the
+    # frame is brighter (a dark UI on a light bezel) the majority sign of the strongest edges decides
+    falling = falling_only or float(np.median(-grad.min(axis=1))) >= float(np.median(grad.max(axis=1)))
+    signed = -grad if falling else grad
+    rows = np.arange(samples)
+    idx = np.argmax(signed, axis=1)
+    if outermost and falling:
+        # the most outward clear local maximum, not the strongest: a bezel edge is weaker than the UI inside
+        core = signed[:, 1:-1]
+        is_peak = (core >= signed[:, :-2]) & (core >= signed[:, 2:]) & (core >= 1.2)
+        last = core.shape[1] - 1 - np.argmax(is_peak[:, ::-1], axis=1)
+        idx = np.where(is_peak.any(axis=1), last + 1, 0)
+    peak = signed[rows, idx]
+    inner_idx = np.clip(idx, 1, len(offsets) - 2)
+    left, mid, right = signed[rows, inner_idx - 1], signed[rows, inner_idx], signed[rows, inner_idx + 1]
+    denom = left - 2 * mid + right
+    sub = np.clip(
+        np.where(np.abs(denom) > 1e-6, 0.5 * (left - right) / np.where(denom == 0, 1, denom), 0.0), -0.5, 0.5
+    )
+    edge_offset = offsets[inner_idx] + sub * 0.5
+    valid = (peak > 1.0) & (idx > 0) & (idx < len(offsets) - 1)
+    if valid.sum() < 6:
+        return None
+    pts_v = (base + edge_offset[:, None] * normal[None, :])[valid]
+    weights = peak[valid]
+    centre, direction, inliers = robust_line(pts_v, weights)
+    if np.dot(direction, tangent) < 0:
+        direction = -direction
+    return _SideFit(
+        centre,
+        direction,
+        float(inliers.sum()) / samples,
+        float(np.median(weights[inliers])),
+        float(np.median(edge_offset[valid][inliers])),
+    )
+
+
+_PAIRS = np.random.default_rng(0).integers(0, 1 << 30, size=(60, 2))
+
+
+def robust_line(
+    points: NDArray[np.float64], weights: NDArray[np.float64]
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.bool_]]:
+    """Least-median-of-squares line through ``points`` (a notch, the arm or text along a side are
+    outliers), then a weighted total-least-squares refit on the inliers: (centre, direction, inliers)."""
+    n = len(points)
+    i, j = _PAIRS[:, 0] % n, _PAIRS[:, 1] % n
+    keep = i != j
+    p, q = points[i[keep]], points[j[keep]]
+    d = q - p
+    d /= np.linalg.norm(d, axis=1, keepdims=True) + 1e-12
+    normals = np.stack([d[:, 1], -d[:, 0]], axis=1)
+    resid = np.abs(((points[None, :, :] - p[:, None, :]) * normals[:, None, :]).sum(2))
+    medians = np.median(resid, axis=1)
+    best = int(np.argmin(medians))
+    inliers = resid[best] <= max(0.75, 2.5 * 1.4826 * float(medians[best]))
+    centre, direction = points.mean(0), d[best]
+    for _ in range(3):
+        sel, wsel = points[inliers], weights[inliers]
+        centre = (sel * wsel[:, None]).sum(0) / wsel.sum()
+        dev = sel - centre
+        _, eigvecs = np.linalg.eigh((dev * wsel[:, None]).T @ dev)
+        direction = eigvecs[:, 1]
+        nrm = np.array([direction[1], -direction[0]])
+        r = np.abs((points - centre) @ nrm)
+        new_inliers = r <= max(0.75, 2.5 * 1.4826 * float(np.median(r[inliers])))
+        if new_inliers.sum() < 6 or np.array_equal(new_inliers, inliers):
+            break
+        inliers = new_inliers
+    return centre, direction, inliers
+
+
+def _intersect_fits(fits: list[_SideFit]) -> Quad | None:
+    corners = []
+    for i in range(4):
+        prev, cur = fits[i - 1], fits[i]
+        x = _line_intersection(prev.point, prev.point + prev.direction, cur.point, cur.point + cur.direction)
+        if x is None:
+            return None
+        corners.append(x)
+    quad = np.array(corners, dtype=np.float64)
+    return quad if polygon_area(quad) > 0 else None
+
+
+def refine_quad(
+    value_f: NDArray[np.float32], quad: Quad, radius: float, samples: int, outermost: bool = True
+) -> tuple[Quad, float] | None:
+    """Re-locate each side from edge profiles; returns the new quad and the worst side's inlier fraction.
+    ``outermost`` takes the outermost clear edge (a screen inside a body), else the strongest."""
+    fits = [
+        _fit_side(value_f, quad[i], quad[(i + 1) % 4], -radius, radius, samples, outermost=outermost)
+        for i in range(4)
+    ]
+    if any(f is None for f in fits):
+        return None
+    refined = _intersect_fits([f for f in fits if f is not None])
+    if refined is None or np.linalg.norm(refined - quad, axis=1).max() > 3 * radius + 2:
+        return None
+    return refined, min(f.inlier_fraction for f in fits if f is not None)
+
+
+def inner_screen(
+    value_f: NDArray[np.float32], quad: Quad, samples: int, min_inset: float = 1.5
+) -> Quad | None:
+    """If ``quad`` is (partly) a device body, the screen inside it. Per side: an edge parallel to it a
+    few px inside with a uniform frame (the bezel) between, darker than the screen; or the side is
+    already the screen's edge (bright inside, dark just outside)."""
+    size = math.sqrt(abs(polygon_area(quad)))
+    depth = max(6.0, 0.12 * size)
+    fits: list[_SideFit] = []
+    insets = []
+    for i in range(4):
+        a, b = quad[i], quad[(i + 1) % 4]
+        fit = _fit_side(value_f, a, b, -depth, -min_inset, samples, falling_only=True, outermost=True)
+        if (
+            fit is not None
+            and fit.inlier_fraction >= 0.5
+            and _frame_between(value_f, a, b, fit.offset, samples)
+        ):
+            fits.append(fit)
+            insets.append(-fit.offset)
+            continue
+        _, tangent, _, prof = _profiles(value_f, a, b, np.array([-3.0, 3.0]), samples)
+        if float(np.median(prof[:, 0] - prof[:, 1])) < 20.0:
+            return None
+        fits.append(_SideFit((a + b) / 2, tangent, 1.0, 0.0, 0.0))
+        insets.append(0.0)
+    positive = [v for v in insets if v > 0]
+    if not positive:
+        return None  # the quad already is the screen
+    if max(positive) > 3.0 * min(positive) + 3:
+        return None
+    return _intersect_fits(fits)
+
+
+def snap_to_bezel(value_f: NDArray[np.float32], quad: Quad, samples: int) -> Quad | None:
+    """Move each side to the screen's edge against its bezel. Across a side, the median brightness
+    profile of a screen edge reads: screen (bright), a short dark plateau (the bezel), then the desk
+    (brighter again). A side on the body's outline has that plateau just inside; a side cut through
+    the screen (a UI boundary) has it further out. Each side moves parallel to its nearest plateau."""
+    size = math.sqrt(abs(polygon_area(quad)))
+    offsets = np.arange(-0.15 * size, 1.5 * size, 0.5)
+    shifts = []
+    for i in range(4):
+        a, b = quad[i], quad[(i + 1) % 4]
+        _, _, _, prof = _profiles(value_f, a, b, offsets, samples)
+        profile = np.median(prof, axis=0)
+        shift = _bezel_offset(profile, offsets, size)
+        shifts.append(0.0 if shift is None else shift)
+    if max(abs(v) for v in shifts) < 0.75:
+        return quad
+    moved = []
+    for i, shift in enumerate(shifts):
+        a, b = quad[i], quad[(i + 1) % 4]
+        tangent = (b - a) / float(np.linalg.norm(b - a))
+        normal = np.array([tangent[1], -tangent[0]])
+        moved.append(_SideFit((a + b) / 2 + shift * normal, tangent, 1.0, 0.0, shift))
+    snapped = _intersect_fits(moved)
+    if snapped is None or abs(polygon_area(snapped)) < 0.3 * abs(polygon_area(quad)):
+        return None
+    return snapped
+
+
+def _bezel_offset(profile: NDArray[np.float32], offsets: NDArray[np.float64], size: float) -> float | None:
+    """Offset of the screen's edge (the inner end of the dark bezel plateau nearest to 0): first with
+    the bezel's level taken near the side, then over the whole profile (a side cut through the screen)."""
+    near = np.abs(offsets) <= 0.15 * size
+    for level in (float(profile[near].min()), float(profile.min())):
+        found = _plateau_edge(profile, offsets, size, level)
+        if found is not None:
+            return found
+    return None
+
+
+def _plateau_edge(
+    profile: NDArray[np.float32], offsets: NDArray[np.float64], size: float, level: float
+) -> float | None:
+    best: float | None = None
+    for margin in (10.0, 6.0):  # dark themes: the screen is only a little brighter than its bezel
+        dark = profile < level + margin
+        for start, end in _runs(dark):
+            width = (end - start) * 0.5
+            if start == 0 or end >= len(profile) - 3 or width > 0.15 * size:
+                continue
+            inside = float(profile[max(0, start - 6) : start].mean())
+            outside = float(profile[end + 1 : end + 7].mean())
+            plateau = float(profile[start : end + 1].mean())
+            if inside < plateau + margin or outside < plateau + margin:
+                continue
+            # the edge: steepest fall into the plateau
+            lo = max(1, start - 6)
+            grad = np.gradient(profile[lo : start + 3])
+            edge = float(offsets[lo + int(np.argmin(grad))])
+            if best is None or abs(edge) < abs(best):
+                best = edge
+        if best is not None:
+            return best
+    return None
+
+
+def _runs(mask: NDArray[np.bool_]) -> list[tuple[int, int]]:
+    """(start, end) index pairs of the True runs of a 1-D mask, inclusive."""
+    padded = np.concatenate([[False], mask, [False]]).astype(np.int8)
+    change = np.flatnonzero(np.diff(padded))
+    return [(int(s), int(e) - 1) for s, e in zip(change[::2], change[1::2], strict=True)]
+
+
+def _frame_between(
+    value_f: NDArray[np.float32], a: NDArray[np.float64], b: NDArray[np.float64], offset: float, samples: int
+) -> bool:
+    """Halfway between side a->b and a parallel edge ``offset`` px inside lies a uniform frame darker
+    than the screen just inside the edge (lighting and glare differ per side, so judged per side)."""
+    _, _, _, prof = _profiles(value_f, a, b, np.array([offset / 2, offset - 3.0, 3.0]), samples)
+    level = float(np.median(prof[:, 0]))
+    uniform = float((np.abs(prof[:, 0] - level) < 14.0).mean())
+    # and beyond the side lies the desk, not more bezel (a dark app bar inside a screen is no frame)
+    beyond = float(np.median(prof[:, 2]))
+    return uniform >= 0.6 and float(np.median(prof[:, 1])) >= level + 3.0 and beyond >= level + 12.0
+
+
+# ---------------------------------------------------------------------------------------------- orientation
+
+
+def rectified_size_for(quad: Quad, config: ScreenConfig) -> tuple[int, int]:
+    """(width, height) of the rectified image for a TL,TR,BR,BL quad: the quad's (or the known
+    physical) aspect, long side ``config.rectified_long_side``."""
+    lengths = side_lengths(quad)
+    width = (lengths[0] + lengths[2]) / 2
+    height = (lengths[1] + lengths[3]) / 2
+    if config.screen_size_mm is not None:
+        mm_w, mm_h = config.screen_size_mm
+        if (width >= height) != (mm_w >= mm_h):
+            mm_w, mm_h = mm_h, mm_w
+        width, height = mm_w, mm_h
+    scale = config.rectified_long_side / max(width, height)
+    return max(16, round(width * scale)), max(16, round(height * scale))
+
+
+def homography_for(quad: Quad, size: tuple[int, int]) -> NDArray[np.float64]:
+    """Undistorted camera px -> rectified px, in continuous coordinates (a pixel i spans [i, i+1])."""
+    w, h = size
+    dst = np.array([[0, 0], [w, 0], [w, h], [0, h]], np.float32)
+    return np.asarray(cv2.getPerspectiveTransform(quad.astype(np.float32), dst), dtype=np.float64)
+
+
+def text_axis_score(rectified: BgrImage) -> float:
+    """Evidence that text lines run horizontally: blank rows between text lines are common,
+    blank columns are not. Positive = horizontal, negative = vertical."""
+    grey = cv2.cvtColor(cv2.resize(rectified, (160, 160), interpolation=cv2.INTER_AREA), cv2.COLOR_BGR2GRAY)
+    edges = cv2.Canny(grey, 40, 120) > 0
+    inner = edges[8:-8, 8:-8]
+    rows = inner.mean(axis=1)
+    cols = inner.mean(axis=0)
+    return float((rows < 0.01).mean() - (cols < 0.01).mean())
+
+
+def alignment_score(rectified: BgrImage) -> float:
+    """Evidence that the image is upright rather than upside down, for left-to-right UIs: text rows
+    start at a common left margin and end ragged; a status bar sits in a thin band at the top."""
+    grey = cv2.cvtColor(cv2.resize(rectified, (240, 240), interpolation=cv2.INTER_AREA), cv2.COLOR_BGR2GRAY)
+    edges = (cv2.Canny(grey, 40, 120) > 0)[4:-4, 4:-4]
+    rows = np.flatnonzero(edges.any(axis=1))
+    if len(rows) < 8:
+        return 0.0
+    starts = np.array([np.argmax(edges[r]) for r in rows], float)
+    ends = np.array([len(edges[r]) - 1 - np.argmax(edges[r][::-1]) for r in rows], float)
+    left_margin = float(np.abs(starts - np.median(starts)).mean())
+    right_margin = float(np.abs(ends - np.median(ends)).mean())
+    return (right_margin - left_margin) / max(1.0, right_margin + left_margin)
+
+
+def _rotations(quad: Quad) -> list[Quad]:
+    return [np.roll(quad, -k, axis=0) for k in range(4)]
+
+
+def choose_orientation(
+    image: BgrImage,
+    quad: Quad,
+    config: ScreenConfig,
+    previous: Quad | None = None,
+    up_scorer: UpScorer | None = None,
+) -> Quad:
+    """Pick which corner is the screen's top-left among the 4 cyclic orderings of a clockwise quad."""
+    options = _rotations(quad)
+    if previous is not None:
+        return min(options, key=lambda q: float(np.linalg.norm(q - previous, axis=1).sum()))
+
+    def is_portrait(q: Quad) -> bool:
+        lengths = side_lengths(q)
+        return bool(lengths[0] + lengths[2] < lengths[1] + lengths[3])
+
+    if config.orientation != "auto":
+        want_portrait = config.orientation == "portrait"
+        options = [q for q in options if is_portrait(q) == want_portrait]
+    else:
+        small = {}
+        for q in options[:2]:
+            size = rectified_size_for(q, ScreenConfig(rectified_long_side=240))
+            small[id(q)] = text_axis_score(warp(image, homography_for(q, size), size))
+        best_axis = max(options[:2], key=lambda q: small[id(q)])
+        keep_portrait = is_portrait(best_axis)
+        options = [q for q in options if is_portrait(q) == keep_portrait]
+
+    rects = []
+    for q in options:
+        size = rectified_size_for(q, ScreenConfig(rectified_long_side=480))
+        rects.append(warp(image, homography_for(q, size), size))
+    if up_scorer is not None:
+        scores = [up_scorer(r) for r in rects]
+        if max(scores) - min(scores) > 0.1:  # the scorer is sure; otherwise fall back to layout cues
+            return options[int(np.argmax(scores))]
+    return options[int(np.argmax([alignment_score(r) for r in rects]))]
+
+
+def warp(image: BgrImage, homography: NDArray[np.float64], size: tuple[int, int]) -> BgrImage:
+    # warpPerspective samples at integer pixel centres; shift so pixel i's centre is at i + 0.5
+    shift = np.array([[1, 0, -0.5], [0, 1, -0.5], [0, 0, 1]], np.float64)
+    return np.asarray(
+        cv2.warpPerspective(
+            image, shift @ homography, size, flags=cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT
+        ),
+        dtype=np.uint8,
+    )
+
+
+# ---------------------------------------------------------------------------------------------- public API
+
+
+def _build_detection(
+    quad: Quad, config: ScreenConfig, score: float, size: tuple[int, int] | None
+) -> ScreenDetection:
+    size = size if size is not None else rectified_size_for(quad, config)
+    top = quad[1] - quad[0]
+    deflection = math.degrees(math.atan2(top[1], top[0]))
+    px_per_mm = 0.0
+    if config.screen_size_mm is not None:
+        px_per_mm = size[0] / (
+            config.screen_size_mm[0]
+            if size[0] <= size[1] or config.screen_size_mm[0] >= config.screen_size_mm[1]
+            else config.screen_size_mm[1]
+        )
+    return ScreenDetection(
+        True,
+        tuple((float(x), float(y)) for x, y in quad),
+        homography_for(quad, size),
+        size,
+        deflection,
+        px_per_mm,
+        float(min(1.0, max(0.0, score))),
+    )
+
+
+def _value_float(image: BgrImage) -> NDArray[np.float32]:
+    return np.asarray(cv2.GaussianBlur(value_channel(image), (3, 3), 0), dtype=np.float32)
+
+
+def detect_screen(
+    image: BgrImage,
+    config: ScreenConfig | None = None,
+    previous: ScreenDetection | None = None,
+    up_scorer: UpScorer | None = None,
+) -> ScreenDetection:
+    """Find the screen in an undistorted photo. Never raises for a photo without a screen: returns
+    ``ScreenDetection.not_found``. ``previous`` (a detection of the same device) fixes which side is up."""
+    config = config or ScreenConfig()
+    bgr = as_bgr(image, "photo")
+    h, w = bgr.shape[:2]
+    scale = min(1.0, config.work_long_side / max(h, w))
+    small = (
+        bgr
+        if scale == 1.0
+        else cv2.resize(bgr, (round(w * scale), round(h * scale)), interpolation=cv2.INTER_AREA)
+    )
+    v_small = value_channel(np.asarray(small, dtype=np.uint8))
+    if int(v_small.max()) - int(v_small.min()) < 12:
+        return ScreenDetection.not_found()
+    candidates = _candidates(v_small, config)
+    if not candidates:
+        return ScreenDetection.not_found()
+    edges_small = np.asarray(cv2.Canny(cv2.GaussianBlur(v_small, (3, 3), 0), 40, 120), dtype=np.uint8)
+    scored = sorted(((_score(v_small, edges_small, c), c) for c in candidates), key=lambda sc: -sc[0])
+    # a device body (dark frame, low border contrast) stands for the screen inside it
+    v_small_f = v_small.astype(np.float32)
+    for _, cand in scored[:12]:
+        inner = inner_screen(v_small_f, cand.quad, 32, min_inset=1.0)
+        if inner is not None:
+            inner_cand = _Candidate(inner, 1.0)  # the frame itself bounds it
+            scored.append((_score(v_small, edges_small, inner_cand), inner_cand))
+    scored.sort(key=lambda sc: -sc[0])
+    value_f = _value_float(bgr)
+    best_score = scored[0][0]
+    settled: tuple[float, Quad] | None = None
+    for score, cand in scored[:3]:
+        if score < config.min_score:
+            break
+        quad = _settle(value_f, cand.quad / scale, max(6.0, 3.0 / scale), config.side_samples)
+        if quad is not None:
+            settled = (score, quad)
+            break
+    if settled is None:
+        return ScreenDetection.not_found(best_score)
+    score, quad = settled
+    prev_quad = (
+        np.asarray(previous.corners_px, np.float64) if previous is not None and previous.found else None
+    )
+    oriented = choose_orientation(bgr, quad, config, prev_quad, up_scorer)
+    size = previous.rectified_size if previous is not None and previous.found else None
+    if size is not None and (size[0] >= size[1]) != (side_lengths(oriented)[0] >= side_lengths(oriented)[1]):
+        size = None
+    return _build_detection(oriented, config, score, size)
+
+
+def _settle(value_f: NDArray[np.float32], quad: Quad, radius: float, samples: int) -> Quad | None:
+    """Refine a candidate at full resolution, move its sides onto the screen's edge against the
+    bezel (the body's outline is often the strongest edge, and a UI boundary can pass for a screen's
+    edge), and refine again to sub-pixel."""
+    refined = refine_quad(value_f, quad, radius=radius, samples=samples)
+    if refined is None:
+        return None
+    quad = refined[0]
+    second = refine_quad(value_f, quad, radius=3.0, samples=samples)
+    if second is not None:
+        quad = second[0]
+    snapped = snap_to_bezel(value_f, quad, samples)
+    if snapped is not None:
+        quad = snapped
+        second = refine_quad(value_f, quad, radius=3.0, samples=samples)
+        if second is not None:
+            quad = second[0]
+    return quad
+
+
+def rectify(image: BgrImage, detection: ScreenDetection) -> BgrImage:
+    """The rectified screen image of a found detection (``detection.rectified_size``)."""
+    if not detection.found or detection.homography is None:
+        raise PerceptionError("cannot rectify: the detection says the screen was not found")
+    return warp(as_bgr(image, "photo"), detection.homography, detection.rectified_size)
+
+
+def camera_to_screen(detection: ScreenDetection, points_px: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Undistorted camera px (N x 2) -> normalised screen coordinates (N x 2)."""
+    if not detection.found or detection.homography is None:
+        raise PerceptionError("cannot map points: the screen was not found")
+    pts = cv2.perspectiveTransform(np.asarray(points_px, np.float64).reshape(-1, 1, 2), detection.homography)
+    w, h = detection.rectified_size
+    return np.asarray(pts.reshape(-1, 2) / np.array([w, h], np.float64), dtype=np.float64)
+
+
+def screen_to_camera(detection: ScreenDetection, points: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Normalised screen coordinates (N x 2) -> undistorted camera px (N x 2)."""
+    if not detection.found or detection.homography is None:
+        raise PerceptionError("cannot map points: the screen was not found")
+    w, h = detection.rectified_size
+    pts = np.asarray(points, np.float64).reshape(-1, 1, 2) * np.array([w, h], np.float64)
+    inverse = np.linalg.inv(detection.homography)
+    return np.asarray(cv2.perspectiveTransform(pts, inverse).reshape(-1, 2), dtype=np.float64)
+
+
+@dataclass
+class ScreenTracker:
+    """Follows the screen across frames: refines from the previous quad (cheap), re-detects when the
+    refinement fails or the screen is lost. Keeps the orientation and the rectified size stable."""
+
+    config: ScreenConfig = field(default_factory=ScreenConfig)
+    up_scorer: UpScorer | None = None
+    min_inlier_fraction: float = 0.45
+    last: ScreenDetection | None = None  # last found detection
+    lost_frames: int = 0
+
+    def update(self, image: BgrImage) -> ScreenDetection:
+        bgr = as_bgr(image, "frame")
+        if self.last is not None and self.last.found:
+            previous = np.asarray(self.last.corners_px, np.float64)
+            # between two frames the device barely moves: the strongest edge near the last quad is
+            # the screen's (a wider search would jump to the body's outline just outside)
+            refined = refine_quad(_value_float(bgr), previous, 3.0, self.config.side_samples, outermost=False)
+            if refined is not None and refined[1] >= self.min_inlier_fraction:
+                quad = refined[0]
+                detection = _build_detection(quad, self.config, self.last.score, self.last.rectified_size)
+                self.last, self.lost_frames = detection, 0
+                return detection
+        detection = detect_screen(bgr, self.config, self.last, self.up_scorer)
+        if detection.found:
+            self.last, self.lost_frames = detection, 0
+        else:
+            self.lost_frames += 1
+        return detection
+
+    def reset(self) -> None:
+        self.last, self.lost_frames = None, 0

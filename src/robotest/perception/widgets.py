@@ -1,0 +1,450 @@
+"""Widget extraction from a rectified screen, as in the paper: text widgets by two-granularity OCR,
+non-text widgets by Canny + morphological closing + bounding rectangles of contours with the nesting
+rule (0.85) and removal of overly large candidates; the two are merged by position, each widget's
+kind is guessed from its appearance, and ids stay stable across frames of the same screen.
+"""
+
+from __future__ import annotations
+
+import hashlib
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+from numpy.typing import NDArray
+
+from robotest.errors import PerceptionError
+from robotest.geometry import ScreenBox
+from robotest.perception._image import BgrImage, as_bgr
+from robotest.perception.compare import local_changes
+from robotest.perception.ocr import Box, TextLine, TextReader
+from robotest.perception.types import Widget, WidgetKind
+
+Boxes = NDArray[np.int64]  # N x 4: x0, y0, x1, y1 (exclusive) in screen px
+
+
+@dataclass(frozen=True, slots=True)
+class WidgetConfig:
+    nest_threshold: float = 0.85  # the paper's threshold for replacing a nesting candidate
+    max_area_fraction: float = 0.3  # candidates larger than this share of the screen are containers
+    min_side_fraction: float = 0.012  # candidates thinner than this share of the screen width are noise
+    closing_px: int = 5
+    container_fraction: float = 0.08  # parents larger than this keep their children as widgets
+    reocr_changed_fraction: float = 0.45  # beyond this share of changed cells, re-read the whole screen
+
+    def __post_init__(self) -> None:
+        if not 0 < self.nest_threshold <= 1:
+            raise PerceptionError(f"WidgetConfig.nest_threshold must be in (0, 1], got {self.nest_threshold}")
+        if not 0 < self.max_area_fraction <= 1 or not 0 < self.container_fraction <= 1:
+            raise PerceptionError("WidgetConfig: max_area_fraction and container_fraction must be in (0, 1]")
+        if not 0 <= self.min_side_fraction < 0.5 or self.closing_px < 1:
+            raise PerceptionError("WidgetConfig: min_side_fraction in [0, 0.5) and closing_px >= 1")
+        if not 0 < self.reocr_changed_fraction <= 1:
+            raise PerceptionError("WidgetConfig.reocr_changed_fraction must be in (0, 1]")
+
+
+# ---------------------------------------------------------------------------------------------- non-text
+
+
+def containment(boxes: Boxes, tolerance: int = 2) -> NDArray[np.bool_]:
+    """``C[i, j]``: box j lies inside box i (within ``tolerance`` px), i != j."""
+    x0, y0, x1, y1 = (boxes[:, k] for k in range(4))
+    inside = (
+        (x0[:, None] - tolerance <= x0[None, :])
+        & (y0[:, None] - tolerance <= y0[None, :])
+        & (x1[:, None] + tolerance >= x1[None, :])
+        & (y1[:, None] + tolerance >= y1[None, :])
+    )
+    np.fill_diagonal(inside, False)
+    return inside
+
+
+def box_areas(boxes: Boxes) -> NDArray[np.float64]:
+    return np.asarray((boxes[:, 2] - boxes[:, 0]) * (boxes[:, 3] - boxes[:, 1]), dtype=np.float64)
+
+
+def apply_nesting_rule(boxes: Boxes, threshold: float) -> Boxes:
+    """Replace a nesting candidate by its nested candidates where they are nearly as large
+    (area ratio >= ``threshold``): the outline and the fill of one widget give two contours."""
+    if len(boxes) < 2:
+        return boxes
+    boxes = np.unique(boxes, axis=0)
+    areas = box_areas(boxes)
+    # within the tolerance two near-equal boxes contain each other: only the larger one is the parent
+    index = np.arange(len(boxes))
+    smaller = (areas[None, :] < areas[:, None]) | (
+        (areas[None, :] == areas[:, None]) & (index[None, :] > index[:, None])
+    )
+    inside = containment(boxes) & smaller
+    ratio = np.where(inside, areas[None, :] / np.maximum(areas[:, None], 1.0), 0.0)
+    replaced = ratio.max(axis=1) >= threshold
+    return np.asarray(boxes[~replaced], dtype=np.int64)
+
+
+def detect_non_text(screen: BgrImage, config: WidgetConfig | None = None) -> Boxes:
+    """Candidate non-text widgets: bounding rectangles of closed Canny contours, filtered."""
+    config = config or WidgetConfig()
+    image = as_bgr(screen, "rectified screen", min_side=16)
+    h, w = image.shape[:2]
+    grey = cv2.GaussianBlur(cv2.cvtColor(image, cv2.COLOR_BGR2GRAY), (3, 3), 0)
+    edges = cv2.Canny(grey, 25, 75)
+    kernel = np.ones((config.closing_px, config.closing_px), np.uint8)
+    closed = cv2.morphologyEx(edges, cv2.MORPH_CLOSE, kernel)
+    contours, _ = cv2.findContours(closed, cv2.RETR_LIST, cv2.CHAIN_APPROX_SIMPLE)
+    if not contours:
+        return np.zeros((0, 4), np.int64)
+    rects = np.array([cv2.boundingRect(c) for c in contours], np.int64)
+    boxes = np.column_stack([rects[:, 0], rects[:, 1], rects[:, 0] + rects[:, 2], rects[:, 1] + rects[:, 3]])
+    min_side = max(3, round(config.min_side_fraction * w))
+    sides_ok = (rects[:, 2] >= min_side) & (rects[:, 3] >= min_side)
+    # edges of the screen border itself (and near-full-screen panels) are not widgets
+    not_huge = box_areas(boxes) <= config.max_area_fraction * w * h
+    # full-width bars (status bar, app bar) and the screen border hold widgets but are none
+    full_width = (boxes[:, 2] - boxes[:, 0]) >= 0.95 * w
+    boxes = boxes[sides_ok & not_huge & ~full_width]
+    return apply_nesting_rule(boxes, config.nest_threshold)
+
+
+# ---------------------------------------------------------------------------------------------- merging
+
+
+@dataclass(frozen=True, slots=True)
+class _Raw:
+    box: Box
+    text: str
+    confidence: float
+    has_frame: bool  # a non-text outline/fill around it
+
+
+def _overlap_fraction(inner: NDArray[np.int64], outer: NDArray[np.int64]) -> NDArray[np.float64]:
+    """``F[i, j]``: share of inner box i's area that lies in outer box j."""
+    ix = np.maximum(
+        0, np.minimum(inner[:, None, 2], outer[None, :, 2]) - np.maximum(inner[:, None, 0], outer[None, :, 0])
+    )
+    iy = np.maximum(
+        0, np.minimum(inner[:, None, 3], outer[None, :, 3]) - np.maximum(inner[:, None, 1], outer[None, :, 1])
+    )
+    return np.asarray(ix * iy / np.maximum(box_areas(inner)[:, None], 1.0), dtype=np.float64)
+
+
+def merge_text_and_boxes(
+    lines: list[TextLine], boxes: Boxes, size: tuple[int, int], config: WidgetConfig
+) -> list[_Raw]:
+    """One widget per text (framed by the smallest widget-sized box around it, if any) plus every
+    non-text box that holds no text and is not a glyph of one."""
+    w, h = size
+    text_boxes = np.array([t.box for t in lines], np.int64).reshape(-1, 4)
+    n_boxes = len(boxes)
+    areas = box_areas(boxes) if n_boxes else np.zeros(0)
+    widget_sized = areas <= config.container_fraction * w * h
+    used_box = np.zeros(n_boxes, bool)
+    raws: list[_Raw] = []
+    if len(text_boxes) and n_boxes:
+        text_in_box = _overlap_fraction(text_boxes, boxes)  # texts x boxes
+        # glyphs and underlines of a text are not widgets of their own
+        pad = np.maximum(2, (text_boxes[:, 3] - text_boxes[:, 1]) // 5)[:, None]
+        padded = text_boxes + np.hstack([-pad, -pad, pad, pad])
+        glyph = (_overlap_fraction(boxes, padded) > 0.6).any(axis=1)
+        texts_per_box = (text_in_box > 0.8).sum(axis=0)
+        for i, line in enumerate(lines):
+            holders = np.flatnonzero((text_in_box[i] > 0.8) & widget_sized & (texts_per_box == 1) & ~glyph)
+            if len(holders):
+                j = holders[np.argmin(areas[holders])]
+                used_box[j] = True
+                x0, y0, x1, y1 = (int(v) for v in boxes[j])
+                raws.append(_Raw((x0, y0, x1, y1), line.text, line.confidence, True))
+            else:
+                raws.append(_Raw(line.box, line.text, line.confidence, False))
+        # inner parts of a box that frames a text (a button's shading) go with it
+        framed = boxes[used_box]
+        absorbed = (
+            containment(np.vstack([framed, boxes]))[: len(framed), len(framed) :].any(axis=0)
+            if len(framed)
+            else np.zeros(n_boxes, bool)
+        )
+        keep = ~used_box & ~glyph & ~absorbed
+    else:
+        raws.extend(_Raw(t.box, t.text, t.confidence, False) for t in lines)
+        keep = np.ones(n_boxes, bool)
+    candidates = boxes[keep]
+    if len(candidates):
+        # parts mostly inside a larger widget-sized box (a switch's knob, an icon's strokes) belong to it
+        inside = containment(candidates)
+        cand_areas = box_areas(candidates)
+        part_of = (_overlap_fraction(candidates, candidates).T > 0.6) & (
+            cand_areas[:, None] > cand_areas[None, :]
+        )
+        small_parent = part_of & (cand_areas[:, None] <= config.container_fraction * w * h)
+        is_part = small_parent.any(axis=0)
+        # containers (cards, list panels) are not widgets when they hold several widgets
+        holds = inside.sum(axis=1)
+        if len(text_boxes):
+            holds = holds + (_overlap_fraction(text_boxes, candidates) > 0.8).sum(axis=0)
+        container = (holds >= 2) & (cand_areas > config.container_fraction * w * h)
+        for box in candidates[~is_part & ~container]:
+            x0, y0, x1, y1 = (int(v) for v in box)
+            raws.append(_Raw((x0, y0, x1, y1), "", 1.0, True))
+    return raws
+
+
+# ---------------------------------------------------------------------------------------------- kinds
+
+
+def guess_kind(screen: BgrImage, raw: _Raw, keyboard_rows: bool, labels: Boxes | None = None) -> WidgetKind:
+    """The widget kind from appearance: fill, outline, shape, texture, text."""
+    h, w = screen.shape[:2]
+    x0, y0, x1, y1 = raw.box
+    bw, bh = max(1, x1 - x0), max(1, y1 - y0)
+    aspect = bw / bh
+    if keyboard_rows and raw.text and len(raw.text.strip()) <= 2 and bh < 0.09 * h:
+        return WidgetKind.KEY
+    patch = screen[y0:y1, x0:x1]
+    if patch.size == 0:
+        return WidgetKind.TEXT if raw.text else WidgetKind.BUTTON
+    hsv = cv2.cvtColor(patch, cv2.COLOR_BGR2HSV)
+    border = max(1, min(bw, bh) // 6)
+    core = hsv[border : -border or None, border : -border or None] if min(bw, bh) > 4 * border else hsv
+    # the surroundings: a ring from 3 to 10 px outside the box (clear of its own outline)
+    ring_y0, ring_y1 = max(0, y0 - 10), min(h, y1 + 10)
+    ring_x0, ring_x1 = max(0, x0 - 10), min(w, x1 + 10)
+    around_img = cv2.cvtColor(screen[ring_y0:ring_y1, ring_x0:ring_x1], cv2.COLOR_BGR2HSV)
+    outside = np.ones(around_img.shape[:2], bool)
+    outside[max(0, y0 - 3 - ring_y0) : y1 + 3 - ring_y0, max(0, x0 - 3 - ring_x0) : x1 + 3 - ring_x0] = False
+    around = (
+        around_img[outside].astype(np.float64)
+        if outside.any()
+        else around_img.reshape(-1, 3).astype(np.float64)
+    )
+    background = np.median(around, axis=0)
+    core_px = core.reshape(-1, 3).astype(np.float64)
+    fill = np.median(core_px, axis=0)
+    filled = bool(abs(fill[2] - background[2]) > 25 or (fill[1] > 80 and abs(fill[1] - background[1]) > 40))
+    texture = float(np.std(core_px[:, 2]))
+    if raw.text:
+        if not raw.has_frame:
+            return WidgetKind.TEXT
+        if filled:
+            return WidgetKind.BUTTON
+        if aspect > 2.5:
+            return WidgetKind.INPUT  # an outlined, mostly empty field holding a hint or a value
+        return WidgetKind.BUTTON
+    if aspect > 6 and bh < 0.045 * h:
+        return WidgetKind.SLIDER
+    if 1.3 <= aspect <= 2.8 and 0.018 * h <= bh < 0.07 * h:
+        return WidgetKind.SWITCH
+    if 0.8 <= aspect <= 1.25 and bw < 0.07 * w and _is_checkbox(patch) and _has_label_beside(raw.box, labels):
+        return WidgetKind.SWITCH
+    if texture > 25 and bw * bh > 0.01 * w * h:
+        return WidgetKind.IMAGE
+    if aspect > 2.5 and not filled:
+        return WidgetKind.INPUT
+    return WidgetKind.BUTTON
+
+
+def _has_label_beside(box: Box, labels: Boxes | None) -> bool:
+    """A checkbox sits on the row of its label, close to it; an icon usually does not."""
+    if labels is None or len(labels) == 0:
+        return False
+    x0, y0, x1, y1 = box
+    size = x1 - x0
+    same_row = (np.minimum(labels[:, 3], y1) - np.maximum(labels[:, 1], y0)) > 0.5 * (y1 - y0)
+    near = (labels[:, 0] - x1 < 3 * size) & (x0 - labels[:, 2] < 3 * size)
+    return bool((same_row & near).any())
+
+
+_SHAPE_GLYPHS = frozenset("□口○〇◯OoD0■●")
+
+
+def is_icon_glyph(text: str) -> bool:
+    """OCR reads a lone square or circle icon as a glyph (口, □, O): that is an icon, not text."""
+    stripped = text.strip()
+    return len(stripped) == 1 and stripped in _SHAPE_GLYPHS
+
+
+def _is_checkbox(patch: BgrImage) -> bool:
+    """A square with a clear outline and a plain centre (or a tick) is a checkbox."""
+    grey = cv2.cvtColor(patch, cv2.COLOR_BGR2GRAY).astype(np.float64)
+    border = np.concatenate([grey[0], grey[-1], grey[:, 0], grey[:, -1]])
+    centre = grey[
+        grey.shape[0] // 4 : -grey.shape[0] // 4 or None, grey.shape[1] // 4 : -grey.shape[1] // 4 or None
+    ]
+    return bool(centre.size and abs(float(border.mean()) - float(centre.mean())) > 30)
+
+
+def _keyboard_present(lines: list[TextLine], size: tuple[int, int]) -> bool:
+    """Many one-letter texts in rows across the lower half of the screen: a soft keyboard."""
+    _, h = size
+    singles = [t for t in lines if len(t.text.strip()) == 1 and t.box[1] > 0.45 * h]
+    return len(singles) >= 10
+
+
+def attach_labels(
+    found: list[tuple[WidgetKind, ScreenBox, str, float]],
+) -> list[tuple[WidgetKind, ScreenBox, str, float]]:
+    """A switch or checkbox and the text on its row, left of it, are one widget (a settings row):
+    tapping the row toggles it, and the label says what it toggles."""
+    texts = [i for i, f in enumerate(found) if f[0] is WidgetKind.TEXT]
+    used: set[int] = set()
+    out: list[tuple[WidgetKind, ScreenBox, str, float]] = []
+    for kind, box, text, confidence in found:
+        if kind is WidgetKind.SWITCH and not text:
+            best, best_gap = -1, 0.75  # labels sit within 3/4 of the screen width of their control
+            for i in texts:
+                label = found[i][1]
+                overlap = min(label.y1, box.y1) - max(label.y0, box.y0)
+                gap = box.x0 - label.x1
+                if i not in used and overlap > 0.5 * min(label.height, box.height) and 0 <= gap < best_gap:
+                    best, best_gap = i, gap
+            if best >= 0:
+                used.add(best)
+                _, label_box, label_text, label_conf = found[best]
+                union = ScreenBox(
+                    min(box.x0, label_box.x0),
+                    min(box.y0, label_box.y0),
+                    max(box.x1, label_box.x1),
+                    max(box.y1, label_box.y1),
+                )
+                out.append((kind, union, label_text, min(confidence, label_conf)))
+                continue
+        out.append((kind, box, text, confidence))
+    return [f for i, f in enumerate(out) if i not in used]  # out[i] stands for found[i]
+
+
+# ---------------------------------------------------------------------------------------------- ids
+
+
+def _new_id(kind: WidgetKind, box: ScreenBox, text: str) -> str:
+    c = box.center
+    key = f"{kind.value}|{text}|{round(c.x * 40)}|{round(c.y * 80)}"
+    return "w" + hashlib.blake2b(key.encode(), digest_size=5).hexdigest()
+
+
+def assign_ids(
+    widgets: list[tuple[WidgetKind, ScreenBox, str, float]], previous: tuple[Widget, ...]
+) -> tuple[Widget, ...]:
+    """Reuse the id of the previous frame's widget that is the same one (same kind or text, IoU >= 0.5);
+    otherwise derive it from kind, text and position."""
+    out: list[Widget] = []
+    taken: set[str] = set()
+    for kind, box, text, confidence in widgets:
+        best: Widget | None = None
+        best_iou = 0.5
+        for old in previous:
+            if old.widget_id in taken or (old.kind != kind and old.text != text):
+                continue
+            iou = old.box.iou(box)
+            if iou >= best_iou:
+                best, best_iou = old, iou
+        widget_id = best.widget_id if best is not None else _new_id(kind, box, text)
+        while widget_id in taken:
+            widget_id = widget_id + "'"
+        taken.add(widget_id)
+        out.append(Widget(widget_id, kind, box, text, confidence))
+    return tuple(out)
+
+
+# ---------------------------------------------------------------------------------------------- extractor
+
+
+def changed_cells(previous: BgrImage, current: BgrImage) -> NDArray[np.bool_]:
+    """Which cells (rows x columns) differ between two rectified screens of one size."""
+    return local_changes(previous, current)
+
+
+def _regions_of(cells: NDArray[np.bool_], size: tuple[int, int]) -> list[Box]:
+    rows, cols = cells.shape
+    w, h = size
+    mask = cv2.dilate(cells.astype(np.uint8), np.ones((3, 3), np.uint8))
+    _, _, stats, _ = cv2.connectedComponentsWithStats(mask, connectivity=8)
+    regions = []
+    for x, y, cw, ch, _ in stats[1:]:
+        regions.append(
+            (int(x * w / cols), int(y * h / rows), int((x + cw) * w / cols), int((y + ch) * h / rows))
+        )
+    return regions
+
+
+@dataclass(frozen=True, slots=True)
+class Extraction:
+    widgets: tuple[Widget, ...]
+    lines: tuple[TextLine, ...]
+    reread_fraction: float  # share of the screen OCR ran on this frame (1.0 = full pass)
+
+
+class WidgetExtractor:
+    """Extracts widgets frame after frame; re-reads only the regions that changed since the previous
+    frame of the same screen (same rectified size), and keeps widget ids stable."""
+
+    def __init__(self, reader: TextReader, config: WidgetConfig | None = None) -> None:
+        self.reader = reader
+        self.config = config or WidgetConfig()
+        self._previous_image: BgrImage | None = None
+        self._previous: Extraction | None = None
+
+    def reset(self) -> None:
+        self._previous_image, self._previous = None, None
+
+    def extract(self, screen: BgrImage) -> Extraction:
+        image = as_bgr(screen, "rectified screen", min_side=16)
+        h, w = image.shape[:2]
+        lines, fraction = self._read_text(image)
+        lines = [t for t in lines if not is_icon_glyph(t.text)]
+        boxes = detect_non_text(image, self.config)
+        raws = merge_text_and_boxes(lines, boxes, (w, h), self.config)
+        keyboard = _keyboard_present(lines, (w, h))
+        labels = np.array([t.box for t in lines], np.int64).reshape(-1, 4)
+        found = []
+        for raw in raws:
+            x0, y0, x1, y1 = raw.box
+            box = ScreenBox(max(0.0, x0 / w), max(0.0, y0 / h), min(1.0, x1 / w), min(1.0, y1 / h))
+            found.append((guess_kind(image, raw, keyboard, labels), box, raw.text, raw.confidence))
+        found = attach_labels(found)
+        found.sort(key=lambda f: (round(f[1].y0, 3), f[1].x0))
+        previous = self._previous.widgets if self._previous is not None else ()
+        result = Extraction(assign_ids(found, previous), tuple(lines), fraction)
+        self._previous_image, self._previous = image, result
+        return result
+
+    def _read_text(self, image: BgrImage) -> tuple[list[TextLine], float]:
+        prev_img, prev = self._previous_image, self._previous
+        if prev_img is None or prev is None or prev_img.shape != image.shape:
+            return self.reader.read_screen(image), 1.0
+        cells = changed_cells(prev_img, image)
+        fraction = float(cells.mean())
+        if fraction == 0.0:
+            return list(prev.lines), 0.0
+        if fraction > self.config.reocr_changed_fraction:
+            return self.reader.read_screen(image), 1.0
+        h, w = image.shape[:2]
+        regions = _regions_of(cells, (w, h))
+        if len(regions) > 1:
+            # one OCR call over the changed area beats several (each pays the detector's overhead)
+            arr = np.array(regions)
+            regions = [
+                (int(arr[:, 0].min()), int(arr[:, 1].min()), int(arr[:, 2].max()), int(arr[:, 3].max()))
+            ]
+            r = regions[0]
+            if (r[2] - r[0]) * (r[3] - r[1]) > self.config.reocr_changed_fraction * w * h:
+                return self.reader.read_screen(image), 1.0
+        region_arr = np.array(regions, np.int64).reshape(-1, 4)
+        kept = []
+        for line in prev.lines:
+            touched = (
+                _overlap_fraction(np.array([line.box], np.int64), region_arr)[0].max() > 0
+                if len(region_arr)
+                else False
+            )
+            if not touched:
+                kept.append(line)
+        # grow regions to whole text rows so a changed word is read with its neighbours
+        fresh: list[TextLine] = []
+        for region in regions:
+            x0, y0, x1, y1 = region
+            for line in prev.lines:
+                lx0, ly0, lx1, ly1 = line.box
+                if lx1 > x0 and lx0 < x1 and ly1 > y0 and ly0 < y1:
+                    x0, y0, x1, y1 = min(x0, lx0), min(y0, ly0), max(x1, lx1), max(y1, ly1)
+            pad = max(4, h // 100)
+            fresh.extend(self.reader.read_screen(image, (x0 - pad, y0 - pad, x1 + pad, y1 + pad)))
+        area = float(sum((r[2] - r[0]) * (r[3] - r[1]) for r in regions)) / (w * h)
+        return kept + fresh, min(1.0, area)

@@ -1,0 +1,80 @@
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import cv2
+import numpy as np
+import pytest
+
+from robotest.errors import PerceptionError
+from robotest.perception.ocr import OcrConfig, TextLine, TextReader, Word, _split_by_gaps, merge_lines
+from tests.perception.conftest import ScriptedBackend
+from tests.perception.synth import FONT, render_gui
+
+
+def test_real_engine_reads_rendered_words() -> None:
+    """rapidocr with its bundled models, offline: both passes on a clean rendered screen."""
+    gui = render_gui(size=(432, 936), seed=7)
+    lines = TextReader().read_screen(gui.image)
+    read = {w for line in lines for w in line.text.split()}
+    expected = {w for w in gui.words if w.isalpha()}
+    assert len(read & expected) >= 0.9 * len(expected), (read, expected)
+    assert all(line.confidence >= 0.8 for line in lines)
+
+
+def test_refined_pass_rereads_doubtful_boxes_and_caches_them() -> None:
+    class Doubtful(ScriptedBackend):
+        def detect_and_read(self, image: np.ndarray) -> list:  # type: ignore[type-arg]
+            quad = np.array([[10, 10], [90, 10], [90, 30], [10, 30]], np.float64)
+            return [(quad, "Settngs", 0.85, [])]
+
+        def read(self, crop: np.ndarray) -> tuple[str, float]:
+            self.calls += 1
+            return "Settings", 0.97
+
+    backend = Doubtful()
+    reader = TextReader(OcrConfig(), backend)
+    image = np.full((100, 200, 3), 255, np.uint8)
+    cv2.putText(image, "Settings", (12, 28), (0, 0, 0), FONT, 18)
+    first = reader.read_screen(image)
+    assert [line.text for line in first] == ["Settings"] and first[0].confidence == pytest.approx(0.97)
+    reader.read_screen(image)
+    assert backend.calls == 1  # the second frame's identical crop came from the cache
+
+
+def test_low_confidence_text_is_dropped() -> None:
+    class Unsure(ScriptedBackend):
+        def detect_and_read(self, image: np.ndarray) -> list:  # type: ignore[type-arg]
+            quad = np.array([[10, 10], [90, 10], [90, 30], [10, 30]], np.float64)
+            return [(quad, "blur", 0.6, [])]
+
+        def read(self, crop: np.ndarray) -> tuple[str, float]:
+            return "blur", 0.7
+
+    assert TextReader(OcrConfig(), Unsure()).read_screen(np.full((100, 200, 3), 255, np.uint8)) == []
+
+
+def test_engine_failure_is_a_perception_error(scripted: Callable[..., ScriptedBackend]) -> None:
+    reader = TextReader(OcrConfig(), scripted(fail=True))
+    with pytest.raises(PerceptionError, match="OCR engine failed"):
+        reader.read_screen(np.full((100, 200, 3), 255, np.uint8))
+
+
+def test_wide_gaps_split_one_detected_line_into_texts() -> None:
+    words = [("Cancel", (0, 0, 60, 20)), ("Done", (200, 0, 240, 20)), ("now", (246, 0, 276, 20))]
+    lines = _split_by_gaps("Cancel Done now", 0.99, words, 1.2)
+    assert [line.text for line in lines] == ["Cancel", "Done now"]
+
+
+def test_close_boxes_on_one_row_merge() -> None:
+    a = TextLine("Wi-Fi", (0, 0, 50, 20), 0.99, (Word("Wi-Fi", (0, 0, 50, 20)),))
+    b = TextLine("settings", (56, 1, 120, 21), 0.95, (Word("settings", (56, 1, 120, 21)),))
+    c = TextLine("Other", (0, 60, 50, 80), 0.99, ())
+    merged = merge_lines([a, b, c], 0.6)
+    assert [m.text for m in merged] == ["Wi-Fi settings", "Other"]
+    assert merged[0].box == (0, 0, 120, 21) and merged[0].confidence == pytest.approx(0.95)
+
+
+def test_config_is_validated() -> None:
+    with pytest.raises(PerceptionError, match="min_confidence"):
+        OcrConfig(min_confidence=1.5)

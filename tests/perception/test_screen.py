@@ -1,0 +1,157 @@
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from robotest.errors import PerceptionError
+from robotest.perception.calibration import Undistorter
+from robotest.perception.screen import (
+    ScreenConfig,
+    ScreenTracker,
+    camera_to_screen,
+    detect_screen,
+    polygon_area,
+    rectify,
+    reduce_to_quad,
+    screen_to_camera,
+)
+from tests.perception.synth import Photo, photograph, render_gui
+
+
+def corner_errors(photo: Photo, corners: tuple[tuple[float, float], ...]) -> np.ndarray:
+    return np.asarray(np.linalg.norm(np.asarray(corners) - photo.corners_px, axis=1), dtype=np.float64)
+
+
+@pytest.mark.parametrize(
+    ("theme", "kwargs"),
+    [
+        ("light", {}),
+        ("dark", {}),
+        ("light", {"arm": True}),
+        ("dark", {"notch": True}),
+        ("light", {"decoys": True, "yaw_deg": 90.0}),
+    ],
+)
+def test_detects_the_screen_with_subpixel_corners(theme: str, kwargs: dict[str, object]) -> None:
+    gui = render_gui(theme=theme, seed=4)
+    photo = photograph(gui.image, seed=21, **kwargs)  # type: ignore[arg-type]
+    undistorted = Undistorter(photo.calibration).undistort(photo.raw)
+    # orientation from the previous frame's hint: a detection near the truth
+    detection = detect_screen(undistorted)
+    assert detection.found
+    errors = min(
+        (corner_errors(photo, tuple(np.roll(np.asarray(detection.corners_px), k, axis=0))) for k in range(4)),
+        key=lambda e: float(e.mean()),
+    )
+    assert errors.max() < 2.0, errors
+
+
+def test_rectified_screen_matches_the_panel(light_photo: Photo) -> None:
+    undistorted = Undistorter(light_photo.calibration).undistort(light_photo.raw)
+    detection = detect_screen(undistorted)
+    rect = rectify(undistorted, detection)
+    assert rect.shape[:2] == (detection.rectified_size[1], detection.rectified_size[0])
+    # portrait phone, long side as configured, aspect of the 68 x 147 mm screen within 3 %
+    w, h = detection.rectified_size
+    assert h == ScreenConfig().rectified_long_side
+    assert abs(w / h - 68 / 147) < 0.03 * 68 / 147
+
+
+def test_deflection_follows_the_yaw() -> None:
+    gui = render_gui(seed=5)
+    photo = photograph(gui.image, seed=3, yaw_deg=30.0, tilt_deg=0.0, decoys=False)
+    undistorted = Undistorter(photo.calibration).undistort(photo.raw)
+    detection = detect_screen(undistorted)
+    top = photo.corners_px[1] - photo.corners_px[0]
+    expected = math.degrees(math.atan2(top[1], top[0]))
+    assert detection.found
+    # up to the 90-degree ambiguity that orientation resolves
+    diff = (detection.deflection_deg - expected + 180) % 90
+    assert min(diff, 90 - diff) < 1.0
+
+
+def test_decoys_alone_are_not_a_screen() -> None:
+    photo = photograph(np.zeros((936, 432, 3), np.uint8), seed=8)  # the device is off: a black slab
+    undistorted = Undistorter(photo.calibration).undistort(photo.raw)
+    assert not detect_screen(undistorted).found
+
+
+def test_all_black_and_flat_images_are_not_found() -> None:
+    assert detect_screen(np.zeros((720, 1280, 3), np.uint8)) == detect_screen(
+        np.zeros((720, 1280, 3), np.uint8)
+    )
+    assert not detect_screen(np.zeros((720, 1280, 3), np.uint8)).found
+    assert not detect_screen(np.full((720, 1280), 200, np.uint8)).found
+
+
+@pytest.mark.parametrize(
+    "bad", [np.zeros((0, 5, 3), np.uint8), np.zeros((8, 8, 3), np.uint8), np.ones((64, 64, 3))]
+)
+def test_bad_images_raise(bad: np.ndarray) -> None:
+    with pytest.raises(PerceptionError):
+        detect_screen(bad)
+
+
+def test_rectify_refuses_a_missing_screen() -> None:
+    nothing = detect_screen(np.zeros((720, 1280, 3), np.uint8))
+    with pytest.raises(PerceptionError, match="not found"):
+        rectify(np.zeros((720, 1280, 3), np.uint8), nothing)
+
+
+def test_tracker_follows_a_moving_screen_and_keeps_up(light_photo: Photo) -> None:
+    gui = render_gui(seed=1)
+    tracker = ScreenTracker()
+    first = photograph(gui.image, seed=11)
+    detection = tracker.update(Undistorter(first.calibration).undistort(first.raw))
+    assert detection.found
+    order = np.argmin(
+        [
+            np.linalg.norm(np.roll(np.asarray(detection.corners_px), k, 0) - first.corners_px, axis=1).sum()
+            for k in range(4)
+        ]
+    )
+    # the same device photographed again (new noise, same pose): refined, same ordering and size
+    second = photograph(gui.image, seed=11, arm=True)
+    tracked = tracker.update(Undistorter(second.calibration).undistort(second.raw))
+    assert tracked.found and tracked.rectified_size == detection.rectified_size
+    errors = np.linalg.norm(np.roll(np.asarray(tracked.corners_px), order, 0) - second.corners_px, axis=1)
+    assert errors.max() < 2.0
+    lost = tracker.update(np.zeros((720, 1280, 3), np.uint8))
+    assert not lost.found and tracker.lost_frames == 1
+
+
+def test_reduce_to_quad_restores_a_cut_corner() -> None:
+    rect = np.array([[0, 0], [100, 0], [100, 60], [0, 60]], float)
+    cut = np.array([[0, 0], [80, 0], [100, 15], [100, 60], [0, 60]], float)
+    quad = reduce_to_quad(cut)
+    assert quad is not None
+    assert min(np.abs(np.roll(quad, k, 0) - rect).max() for k in range(4)) < 1e-6
+
+
+@settings(max_examples=50, deadline=None)
+@given(
+    st.floats(-40, 40),
+    st.floats(-40, 40),
+    st.floats(0.6, 1.6),
+    st.floats(-math.pi, math.pi),
+    st.floats(0.02, 0.98),
+    st.floats(0.02, 0.98),
+)
+def test_screen_and_camera_maps_invert(
+    dx: float, dy: float, s: float, angle: float, u: float, v: float
+) -> None:
+    from robotest.perception.screen import _build_detection
+
+    base = np.array([[-100, -200], [100, -200], [100, 200], [-100, 200]], float) * s
+    rot = np.array([[math.cos(angle), -math.sin(angle)], [math.sin(angle), math.cos(angle)]])
+    quad = base @ rot.T + np.array([640 + dx, 360 + dy])
+    assert polygon_area(quad) > 0
+    detection = _build_detection(quad, ScreenConfig(), 1.0, None)
+    corners = camera_to_screen(detection, quad)
+    assert np.allclose(corners, [[0, 0], [1, 0], [1, 1], [0, 1]], atol=1e-6)
+    back = camera_to_screen(detection, screen_to_camera(detection, np.array([[u, v]])))
+    assert np.allclose(back, [[u, v]], atol=1e-6)
