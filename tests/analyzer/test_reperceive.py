@@ -69,7 +69,7 @@ def test_other_perception_is_reported_against_the_recording(tmp_path: Path, reco
 
     def blind_eyes(role: str) -> Eyes:
         eyes = real(role)
-        eyes.extractor.reader = reader
+        eyes.state.extractor.reader = reader
         return eyes
 
     result = reperceive(log, tmp_path / "side.mcap", eyes_factory=blind_eyes)

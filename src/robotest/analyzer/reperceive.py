@@ -32,7 +32,7 @@ from robotest.analyzer.session import (
 )
 from robotest.camera.base import Frame
 from robotest.errors import AnalyzerError, PerceptionError
-from robotest.perception.ocr import TextReader
+from robotest.perception.ocr import RapidOcrBackend
 from robotest.recorder.eyes import Eyes, Look, ScreenKind, screens_agree
 from robotest.recorder.sink import SessionSink, widget_record
 from robotest.schema import messages as msg
@@ -130,7 +130,7 @@ class Reperception:
 
 def make_eyes_factory(log: SessionLog, params: PerceptionParams) -> EyesFactory:
     """Eyes like the recorder's (one OCR engine shared by every device), with ``params`` applied."""
-    reader = TextReader(params.ocr)
+    engine = RapidOcrBackend(params.ocr)
     label = log.metadata.extra.get("app_label")
 
     def eyes_for(role: str) -> Eyes:
@@ -140,7 +140,7 @@ def make_eyes_factory(log: SessionLog, params: PerceptionParams) -> EyesFactory:
                 f"{log.path}: no attachment {calibration_name(role)}: re-perception needs the camera "
                 f"calibration the session was recorded with"
             )
-        return Eyes(calibration, reader, label, params.screen, params.widgets, params.compare)
+        return Eyes(calibration, engine, label, params.screen, params.widgets, params.compare, params.ocr)
 
     return eyes_for
 

@@ -14,12 +14,13 @@ import numpy as np
 from numpy.typing import NDArray
 
 from robotest.camera.base import Frame
-from robotest.perception.calibration import CameraCalibration, Undistorter
+from robotest.perception.calibration import CameraCalibration
 from robotest.perception.compare import CompareConfig, compare_screens
-from robotest.perception.ocr import TextReader
-from robotest.perception.screen import ScreenConfig, ScreenTracker, rectify
+from robotest.perception.ocr import OcrBackend, OcrConfig
+from robotest.perception.pipeline import PerceptionState, perceive
+from robotest.perception.screen import ScreenConfig
 from robotest.perception.types import Comparison, ScreenDetection, Widget
-from robotest.perception.widgets import WidgetConfig, WidgetExtractor
+from robotest.perception.widgets import WidgetConfig
 
 
 class ScreenKind(StrEnum):
@@ -63,6 +64,7 @@ class Look:
     kind: ScreenKind
     kind_evidence: str  # the text that made ``kind`` (for the event log)
     perception_ns: int  # wall time perception took
+    error: str = ""  # why the widgets are missing on a found screen (an OCR engine failure), else ""
 
     @staticmethod
     def blind(frame: Frame, why: str) -> Look:
@@ -109,51 +111,41 @@ def _app_texts(look: Look) -> list[str]:
 
 
 class Eyes:
-    """Perception state for one station."""
+    """Perception state for one station (see :func:`robotest.perception.pipeline.perceive`)."""
 
     def __init__(
         self,
         calibration: CameraCalibration,
-        reader: TextReader | None = None,
+        backend: OcrBackend | None = None,
         app_label: str | None = None,
         screen: ScreenConfig | None = None,
         widgets: WidgetConfig | None = None,
         compare: CompareConfig | None = None,
+        ocr: OcrConfig | None = None,
     ) -> None:
-        self.undistorter = Undistorter(calibration)
-        self.tracker = ScreenTracker(config=screen or ScreenConfig())
-        self.extractor = WidgetExtractor(reader or TextReader(), widgets)
+        self.state = PerceptionState(
+            calibration, screen or ScreenConfig(), widgets or WidgetConfig(), ocr or OcrConfig(), backend
+        )
         self.compare_config = compare or CompareConfig()
         self.app_label = app_label
 
     def look(self, frame: Frame) -> Look:
         start = time.perf_counter_ns()
-        undistorted = self.undistorter.undistort(frame.image)
-        detection = self.tracker.update(undistorted)
-        if not detection.found:
-            return Look(
-                frame,
-                detection,
-                None,
-                (),
-                "",
-                ScreenKind.UNKNOWN,
-                "screen not found",
-                time.perf_counter_ns() - start,
-            )
-        rectified = rectify(undistorted, detection)
-        extraction = self.extractor.extract(rectified)
-        widgets = extraction.widgets
-        kind, evidence = classify_screen(widgets, self.app_label)
+        seen = perceive(frame.image, self.state)
+        elapsed = time.perf_counter_ns() - start
+        if seen.rectified is None:
+            return Look(frame, seen.detection, None, (), "", ScreenKind.UNKNOWN, "screen not found", elapsed)
+        kind, evidence = classify_screen(seen.widgets, self.app_label)
         return Look(
             frame,
-            detection,
-            rectified,
-            widgets,
-            fingerprint(widgets),
+            seen.detection,
+            seen.rectified,
+            seen.widgets,
+            fingerprint(seen.widgets),
             kind,
             evidence,
-            time.perf_counter_ns() - start,
+            elapsed,
+            seen.error,
         )
 
     def compare(self, before: Look, after: Look) -> Comparison:

@@ -556,7 +556,16 @@ class Recorder:
 
     def _perceive(self, state: _StationState, frame: Frame) -> Look:
         try:
-            return state.eyes.look(frame)
+            look = state.eyes.look(frame)
+            if look.error:
+                self._event(
+                    frame.stamp_ns,
+                    self.progress.steps,
+                    "perception_error",
+                    look.error,
+                    role=state.station.role,
+                )
+            return look
         except PerceptionError as err:  # a bad photo must not end the session: log it, go on blind
             self._event(
                 frame.stamp_ns, self.progress.steps, "perception_error", str(err), role=state.station.role

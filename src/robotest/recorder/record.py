@@ -10,7 +10,7 @@ from typing import Literal
 
 from robotest.errors import ConfigError, RobotestError
 from robotest.explore.base import Strategy, make_strategy
-from robotest.perception.ocr import TextReader
+from robotest.perception.ocr import RapidOcrBackend
 from robotest.recorder.eyes import Eyes
 from robotest.recorder.loop import (
     Budget,
@@ -106,10 +106,10 @@ def record(
                 **(extra_metadata or {}),
             },
         )
-        reader = TextReader()  # one OCR engine for every station: it is the largest thing in memory
+        engine = RapidOcrBackend()  # one OCR engine for every station: it is the largest thing in memory
 
         def eyes_for(station: Station) -> Eyes:
-            return Eyes(station.camera_calibration, reader, label)
+            return Eyes(station.camera_calibration, engine, label)
 
         with SessionWriter(config.output, metadata, rig.attachments, overwrite=config.overwrite) as writer:
             sink = SessionSink(writer, rig.arm.name)
