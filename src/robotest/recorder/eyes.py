@@ -71,9 +71,12 @@ class Look:
         return Look(frame, ScreenDetection.not_found(), None, (), "", ScreenKind.UNKNOWN, why, 0)
 
 
-def classify_screen(widgets: tuple[Widget, ...], app_label: str | None = None) -> tuple[ScreenKind, str]:
-    """Crash and ANR dialogs are recognised by their text; the launcher by a grid of labelled icons
-    without an app bar, i.e. many short labels in rows, one of which is ``app_label`` when given."""
+def classify_screen(
+    widgets: tuple[Widget, ...], app_label: str | None = None, launcher: list[str] | None = None
+) -> tuple[ScreenKind, str]:
+    """Crash and ANR dialogs are recognised by their text. The launcher, when its look was learned at
+    the start of the session (``launcher``: its texts), by looking like it; otherwise by a grid of
+    short labels in rows, one of which is ``app_label``."""
     texts = [w.text for w in widgets if w.text]
     for text in texts:
         if _CRASH.search(text):
@@ -81,6 +84,10 @@ def classify_screen(widgets: tuple[Widget, ...], app_label: str | None = None) -
     for text in texts:
         if _ANR.search(text):
             return ScreenKind.ANR_DIALOG, text
+    if launcher is not None:
+        if launcher and texts_agree(_texts_below_status_bar(widgets), launcher):
+            return ScreenKind.LAUNCHER, f"looks like the launcher ({', '.join(launcher[:4])})"
+        return ScreenKind.APP, ""
     if app_label is not None and any(t.strip().lower() == app_label.lower() for t in texts):
         labels = [w for w in widgets if w.text and len(w.text) <= 14]
         rows = {round(w.box.center.y * 20) for w in labels}
@@ -89,14 +96,20 @@ def classify_screen(widgets: tuple[Widget, ...], app_label: str | None = None) -
     return ScreenKind.APP, ""
 
 
-def screens_agree(a: Look, b: Look, threshold: float = 0.6) -> bool:
-    """Whether two devices show the same screen, by their texts below the status bar: the two carry
-    similar amounts of text, and most texts of the sparser screen have a close match on the other.
-    Tolerant on purpose: a cutout hides some text on one device, and OCR of two photos misreads
-    different letters."""
-    texts_a, texts_b = _app_texts(a), _app_texts(b)
+def screens_agree(a: Look, b: Look) -> bool:
+    """Whether two devices show the same screen, by their texts below the status bar."""
+    texts_a, texts_b = _texts_below_status_bar(a.widgets), _texts_below_status_bar(b.widgets)
     if not texts_a or not texts_b:
         return not texts_a and not texts_b and a.detection.found == b.detection.found
+    return texts_agree(texts_a, texts_b)
+
+
+def texts_agree(texts_a: list[str], texts_b: list[str], threshold: float = 0.6) -> bool:
+    """The two carry similar amounts of text, and most texts of the sparser have a close match on the
+    other. Tolerant on purpose: a cutout hides some text on one device, and OCR of two photos misreads
+    different letters."""
+    if not texts_a or not texts_b:
+        return not texts_a and not texts_b
     fewer, more = sorted((texts_a, texts_b), key=len)
     if len(fewer) < threshold * len(more):
         return False
@@ -104,10 +117,8 @@ def screens_agree(a: Look, b: Look, threshold: float = 0.6) -> bool:
     return matched / len(fewer) >= threshold
 
 
-def _app_texts(look: Look) -> list[str]:
-    return [
-        w.text.strip().lower() for w in look.widgets if len(w.text.strip()) >= 2 and w.box.y0 > STATUS_BAND
-    ]
+def _texts_below_status_bar(widgets: tuple[Widget, ...]) -> list[str]:
+    return [w.text.strip().lower() for w in widgets if len(w.text.strip()) >= 2 and w.box.y0 > STATUS_BAND]
 
 
 class Eyes:
@@ -128,6 +139,11 @@ class Eyes:
         )
         self.compare_config = compare or CompareConfig()
         self.app_label = app_label
+        self.launcher: list[str] | None = None  # the launcher's texts, once learned (see learn_launcher)
+
+    def learn_launcher(self, look: Look) -> None:
+        """Remember what this device's launcher looks like (a photo taken after pressing home)."""
+        self.launcher = _texts_below_status_bar(look.widgets)
 
     def look(self, frame: Frame) -> Look:
         start = time.perf_counter_ns()
@@ -135,7 +151,7 @@ class Eyes:
         elapsed = time.perf_counter_ns() - start
         if seen.rectified is None:
             return Look(frame, seen.detection, None, (), "", ScreenKind.UNKNOWN, "screen not found", elapsed)
-        kind, evidence = classify_screen(seen.widgets, self.app_label)
+        kind, evidence = classify_screen(seen.widgets, self.app_label, self.launcher)
         return Look(
             frame,
             seen.detection,

@@ -166,6 +166,8 @@ class Recorder:
         """Explore until the budget is spent or a stop is requested (Ctrl-C, SIGTERM)."""
         for role in self.states:
             self._observe(role, step=0)
+        for state in self.states.values():
+            self._learn_launcher(state)
         step = 0
         while not self._stop_requested and not self._spent(budget, step):
             step += 1
@@ -342,6 +344,27 @@ class Recorder:
         if not look.detection.found:
             self._event(now, step, "screen_lost", "the screen was not found in the photo", role=role)
         return False
+
+    def _learn_launcher(self, state: _StationState) -> None:
+        """Press home once before exploring, to learn what this device's launcher looks like, and
+        relaunch the app from it. A device without a home key (an HMI panel) stays as it is: its
+        launcher is then recognised by the generic look of labelled icons."""
+        role = state.station.role
+        if self.strategy.arm_kind == "none":
+            return  # the Monkey baseline has no arm to press with; it keeps the generic recognition
+        app = self._require_look(state)
+        self._perform_recovery(0, role, Decision(OperationKind.HOME, motions.NavigationLayout().home))
+        home = self._require_look(state)
+        label = self.app_label.lower()
+        shows_icon = any(w.text.strip().lower() == label for w in home.widgets)
+        if not shows_icon or not state.eyes.compare(app, home).changed:
+            return
+        state.eyes.learn_launcher(home)
+        self._event(
+            self.rig.clock.now_ns(), 0, "launcher_learned", "pressed home to learn the launcher", role=role
+        )
+        if not self._tap_text(0, role, home, (label,)):
+            raise RecorderError(f"the launcher of {role!r} shows no icon labelled {self.app_label!r}")
 
     def _probe_frozen(self, step: int, state: _StationState, look: Look) -> bool:
         """Many operations in a row changed nothing: a dead end, or a frozen app? Back tells them apart —
