@@ -182,7 +182,7 @@ class _Device:
     current: Look | None = None
     before: Look | None = None  # the look when the step's operation was decided
     refused: bool = False
-    changed: dict[int, bool] = field(default_factory=dict)  # step -> new verdict
+    changed: dict[int, bool | None] = field(default_factory=dict)  # step -> new verdict; None: screen lost
     frames: int = 0
 
 
@@ -287,10 +287,10 @@ class _Pass:
             )
         comparison = device.eyes.compare(before, after)  # the recorder's rule and the eyes' parameters
         changed = comparison.changed and not device.refused
-        device.changed[recorded.step] = changed
         outcome = "refused" if device.refused else ("changed" if changed else "no_change")
-        if not after.detection.found:
-            outcome = "screen_lost"
+        if not (before.detection.found and after.detection.found):
+            outcome = "screen_lost"  # as the recorder: no screen in a photo, no evidence either way
+        device.changed[recorded.step] = None if outcome == "screen_lost" else changed
         self.sink.step(
             role,
             replace(
@@ -315,7 +315,8 @@ class _Pass:
     def _mirror(self, ref_step: msg.StepResult) -> None:
         """Only the reference responded: a compatibility bug candidate (as the recorder classifies)."""
         dut, ref = self.devices[topics.ROLE_DUT], self.devices[topics.ROLE_REF]
-        if not (self.in_sync and ref.changed.get(ref_step.step) and dut.changed.get(ref_step.step) is False):
+        only_reference = ref.changed.get(ref_step.step) is True and dut.changed.get(ref_step.step) is False
+        if not (self.in_sync and only_reference):
             return
         op, dut_look, ref_look = self.operation, dut.current, ref.current
         if op is None or dut_look is None or ref_look is None:

@@ -21,7 +21,7 @@ from robotest.schema import topics
 from robotest.schema.reader import SessionReader
 from robotest.schema.session import SessionMetadata
 
-RECOVERY_STRATEGY = "recovery"  # the Operation.strategy of the recorder's own recovery taps
+RECOVERY_STRATEGY = msg.RECOVERY_STRATEGY
 
 
 @dataclass(frozen=True)

@@ -118,7 +118,12 @@ def texts_agree(texts_a: list[str], texts_b: list[str], threshold: float = 0.6) 
 
 
 def _texts_below_status_bar(widgets: tuple[Widget, ...]) -> list[str]:
-    return [w.text.strip().lower() for w in widgets if len(w.text.strip()) >= 2 and w.box.y0 > STATUS_BAND]
+    """Texts to compare two looks by, digits masked: a clock or a counter does not make another screen."""
+    return [
+        _DIGITS.sub("#", w.text.strip().lower())
+        for w in widgets
+        if len(w.text.strip()) >= 2 and w.box.y0 > STATUS_BAND
+    ]
 
 
 class Eyes:

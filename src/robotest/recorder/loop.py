@@ -219,15 +219,22 @@ class Recorder:
         dut_changed, _ = self._perform(step, DUT, decision, guidance_ns)
         if REF in self.states:
             ref_changed, ref_regions = self._perform(step, REF, decision, 0)
-            if in_sync and dut_changed is not None and ref_changed is not None:
-                self._classify_mirror(step, decision, dut_changed, ref_changed, ref_regions)
-            else:
+            if not in_sync:
                 self._event(
                     self.rig.clock.now_ns(),
                     step,
                     "mirror_out_of_sync",
                     "the two devices showed different screens before this operation; responses not compared",
                 )
+            elif dut_changed is None or ref_changed is None:
+                self._event(
+                    self.rig.clock.now_ns(),
+                    step,
+                    "mirror_not_compared",
+                    "a photo of one device showed no screen; its response is unknown",
+                )
+            else:
+                self._classify_mirror(step, decision, dut_changed, ref_changed, ref_regions)
         self._last_changed = dut_changed
         self._log_arm()
 
@@ -245,8 +252,8 @@ class Recorder:
         comparison = state.eyes.compare(before, after)
         changed = comparison.changed and not act.refused
         state.unchanged_streak = 0 if changed else state.unchanged_streak + 1
-        if after.fingerprint:
-            self.progress.screens.add(after.fingerprint) if role == DUT else None
+        if role == DUT and after.fingerprint:
+            self.progress.screens.add(after.fingerprint)
         outcome = act.refused or ("changed" if changed else "no_change")
         if not (before.detection.found and after.detection.found):
             outcome = SCREEN_LOST
@@ -398,7 +405,7 @@ class Recorder:
     def _perform_recovery(self, step: int, role: str, decision: Decision) -> bool:
         """A recovery operation: logged like any operation (strategy "recovery"), then observed."""
         decision = replace(decision, strategy_state={"recovery": True, "role": role})
-        self.sink.operation(self.rig.clock.now_ns(), step, decision, "recovery")
+        self.sink.operation(self.rig.clock.now_ns(), step, decision, msg.RECOVERY_STRATEGY)
         state = self.states[role]
         act = self._act(state, decision, step)
         self._observe(role, step)

@@ -60,7 +60,9 @@ class DiffReport:
 
 def _operations(reader: SessionReader) -> dict[int, msg.Operation]:
     return {
-        op.step: op for op in reader.records(topics.OPERATION, msg.Operation) if op.strategy != "recovery"
+        op.step: op
+        for op in reader.records(topics.OPERATION, msg.Operation)
+        if op.strategy != msg.RECOVERY_STRATEGY
     }
 
 

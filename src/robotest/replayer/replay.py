@@ -21,8 +21,6 @@ from robotest.recorder.record import RecordConfig, record
 from robotest.schema import SessionReader, topics
 from robotest.schema import messages as msg
 
-RECOVERY = "recovery"  # the recorder's own crash and launcher handling: replayed by the replay's own recorder
-
 
 @dataclass(frozen=True)
 class ReplayConfig:
@@ -37,7 +35,11 @@ class ReplayConfig:
 def recorded_operations(path: Path) -> list[RecordedOperation]:
     """The exploring operations of a session log, in order (recovery taps left out)."""
     with SessionReader(path) as reader:
-        operations = [op for op in reader.records(topics.OPERATION, msg.Operation) if op.strategy != RECOVERY]
+        operations = [
+            op
+            for op in reader.records(topics.OPERATION, msg.Operation)
+            if op.strategy != msg.RECOVERY_STRATEGY
+        ]
     return [_recorded(op) for op in operations]
 
 

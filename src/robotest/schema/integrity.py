@@ -16,7 +16,7 @@ from rosbags.typesys.store import Typestore
 
 from robotest import __version__
 from robotest.errors import LogFormatError, SchemaError
-from robotest.schema.messages import TYPESTORE, Operation, StepResult, decode
+from robotest.schema.messages import RECOVERY_STRATEGY, TYPESTORE, Operation, StepResult, decode
 from robotest.schema.reader import (
     SessionReader,
     TopicInfo,
@@ -159,7 +159,7 @@ class _MessageAudit:
         except SchemaError as err:
             _count(self._undecodable, topic, f"at {t} ns: {err}")
             return
-        if isinstance(record, Operation):
+        if isinstance(record, Operation) and record.strategy != RECOVERY_STRATEGY:
             if record.step <= self._last_step:
                 self._step_problems.append(
                     Problem(

@@ -35,6 +35,9 @@ OPERATION_KINDS = frozenset(
     {"click", "double_click", "long_click", "slide", "scroll", "input", "back", "home"}
 )
 ARM_DIRECTIONS = frozenset({"tx", "rx"})
+# Operation.strategy of the recorder's own recovery taps (closing a crash dialog, relaunching the app):
+# any number of them may share a step with that step's one exploring operation.
+RECOVERY_STRATEGY = "recovery"
 
 RosTypes = Mapping[str, Any]  # type name -> rosbags message class
 

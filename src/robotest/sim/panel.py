@@ -36,7 +36,7 @@ class TruthWidget:
     box_px: tuple[int, int, int, int]  # x0, y0, x1, y1
     visible: bool  # False where a cutout or rounded corner hides it entirely
     operable: bool  # False for texts, images and machine data that do not react
-    touchable: bool = True  # False where the widget's centre lies in a cutout, corner or frame (no touch sensed)
+    touchable: bool = True  # False where its centre lies in a cutout, corner or frame (no touch sensed)
 
 
 @dataclass(frozen=True, slots=True)

@@ -21,10 +21,10 @@ from robotest.camera.base import Camera, Frame
 from robotest.clock import SimClock, seconds_to_ns
 from robotest.errors import ConfigError
 from robotest.geometry import DeskPoint
-from robotest.sim.apps import Coverage, load_app
+from robotest.sim.apps import Coverage
 from robotest.sim.apps.spec import Gesture
+from robotest.sim.backends import RigDevice, make_device, resolve_backend
 from robotest.sim.camera_model import SUPPORTED_RESOLUTIONS, Chessboard, ImageU8, PhotoEffects
-from robotest.sim.device import SimDevice
 from robotest.sim.panel import PanelTruth
 from robotest.sim.profiles import load_profile
 from robotest.sim.scene import PlacementOptions, SceneLayout, layout_scene
@@ -39,7 +39,7 @@ GANTRY_RAIL_Z_MM = 260.0
 class SimRigConfig:
     """Everything that defines a simulated rig; the same config and seed give the same session."""
 
-    app: str  # bundled app name or path to an app spec
+    app: str  # bundled app name, path to an app spec, or a web app as url:http://host:port/page
     dut: str = "phone-notch"  # device profile (bundled name or path) of the device under test
     ref: str | None = None  # profile of the reference device, for replay/mirroring on a second device
     theme: Theme = "light"
@@ -50,6 +50,7 @@ class SimRigConfig:
     placement: PlacementOptions = field(default_factory=PlacementOptions)
     arm: ArmGeometry = field(default_factory=ArmGeometry)
     arm_kind: Literal["4dof", "gantry"] = "4dof"  # the gantry is the VTest/RoScript baseline's XY-plane arm
+    device_backend: str | None = None  # robotest.sim.backends name or module:Factory; None: from ``app``
 
     def __post_init__(self) -> None:
         if not self.app:
@@ -69,6 +70,8 @@ class SimRigConfig:
             raise ConfigError(f"SimRigConfig.seed must be >= 0, got {self.seed}")
         if self.arm_kind not in ("4dof", "gantry"):
             raise ConfigError(f"SimRigConfig.arm_kind must be '4dof' or 'gantry', got {self.arm_kind!r}")
+        if self.device_backend is not None and not self.device_backend:
+            raise ConfigError("SimRigConfig.device_backend must name a backend or module:Factory, got ''")
 
     @property
     def profiles(self) -> dict[str, str]:
@@ -80,7 +83,7 @@ class MonkeyInjector:
     """INTRUSIVE: gestures delivered straight to a device's OS, like ``adb shell input``. Only the
     Monkey baseline may use this; robotest's own strategies act through the arm."""
 
-    def __init__(self, device: SimDevice, clock: SimClock) -> None:
+    def __init__(self, device: RigDevice, clock: SimClock) -> None:
         self._device = device
         self._clock = clock
 
@@ -100,7 +103,7 @@ class SimTruth:
     """Simulator truth, for evaluation and ``/sim`` logging only (non-intrusive rule): nothing that
     perceives, explores or detects bugs may be handed this object."""
 
-    def __init__(self, world: SimWorld, devices: dict[str, SimDevice]) -> None:
+    def __init__(self, world: SimWorld, devices: dict[str, RigDevice]) -> None:
         self._world = world
         self._devices = devices
 
@@ -125,7 +128,7 @@ class SimTruth:
     def crash_log(self, role: str) -> list[str]:
         return self._device(role).crash_log()
 
-    def _device(self, role: str) -> SimDevice:
+    def _device(self, role: str) -> RigDevice:
         if role not in self._devices:
             raise ConfigError(f"no device with role {role!r}; the rig has {sorted(self._devices)}")
         return self._devices[role]
@@ -141,7 +144,7 @@ class SimRig:
     truth: SimTruth
     config: SimRigConfig
     _world: SimWorld = field(repr=False)
-    _devices: dict[str, SimDevice] = field(repr=False)
+    _devices: dict[str, RigDevice] = field(repr=False)
 
     def monkey_injector(self, role: str = "dut") -> MonkeyInjector:
         """The one intrusive door: direct gestures into ``role``'s device (Monkey baseline only)."""
@@ -159,6 +162,10 @@ class SimRig:
         for camera in self.cameras.values():
             camera.close()
         self.arm.close()
+        for device in self._devices.values():
+            close = getattr(device, "close", None)  # e.g. a web device's browser context
+            if callable(close):
+                close()
 
     def __enter__(self) -> SimRig:
         return self
@@ -170,14 +177,15 @@ class SimRig:
 def build_sim_rig(config: SimRigConfig) -> SimRig:
     """Assemble the simulated rig for ``config`` (deterministic for its seed)."""
     clock = SimClock()
-    app = load_app(config.app)
+    factory = resolve_backend(config.app, config.device_backend)
     devices = {
-        role: SimDevice(
+        role: make_device(
+            factory,
             load_profile(profile),
-            app,
-            theme=config.theme,
-            seed=_role_seed(config.seed, role),
-            start_ns=clock.now_ns(),
+            config.app,
+            config.theme,
+            _role_seed(config.seed, role),
+            clock.now_ns(),
         )
         for role, profile in config.profiles.items()
     }
