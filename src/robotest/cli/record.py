@@ -45,7 +45,11 @@ def record_with_progress(config: RecordConfig, console: Console) -> RecordSummar
 
 def record_command(
     output: Path = typer.Option(..., "-o", "--output", help="The session log to write (MCAP)."),
-    app: str = typer.Option(..., "--app", help="A bundled app (robotest apps ls) or an app spec file."),
+    app: str = typer.Option(
+        ...,
+        "--app",
+        help="A bundled app (robotest apps ls), an app spec file, or a web app as url:http://...",
+    ),
     device: str = typer.Option("phone-notch", "--device", help="Device profile of the device under test."),
     reference: str | None = typer.Option(
         None, "--reference", help="Device profile of a reference device: mirror every operation on it."
@@ -62,6 +66,11 @@ def record_command(
         None, "--app-label", help="The app's name under its launcher icon (needed on hardware)."
     ),
     overwrite: bool = typer.Option(False, "--overwrite", help="Replace an existing output file."),
+    device_backend: str | None = typer.Option(
+        None,
+        "--device-backend",
+        help="Simulated devices from a backend (app, web) or your module.path:Factory.",
+    ),
     no_truth: bool = typer.Option(
         False, "--no-truth", help="Simulated rig: do not log the simulator's truth (/sim topics)."
     ),
@@ -85,6 +94,7 @@ def record_command(
         theme=chosen_theme,
         app_label=app_label,
         overwrite=overwrite,
+        device_backend=device_backend,
         log_truth=not no_truth,
     )
     console = Console(stderr=True)

@@ -44,6 +44,7 @@ class RecordConfig:
     app_label: str | None = None  # the app's name under its launcher icon; the sim reads it from the spec
     params: RecordParams = field(default_factory=RecordParams)
     overwrite: bool = False
+    device_backend: str | None = None  # simulated rig: how devices are made (see robotest.sim.backends)
     log_truth: bool = True  # simulated rig: write the simulator's truth on the /sim topics (evaluation only)
 
     def __post_init__(self) -> None:
@@ -60,11 +61,15 @@ class RecordConfig:
 def open_rig(config: RecordConfig, arm_kind: Literal["4dof", "gantry", "none"]) -> tuple[Rig, str]:
     """The rig for ``config`` and the app's launcher label."""
     if config.rig == "sim":
-        from robotest.sim.apps import load_app
-
-        label = config.app_label or load_app(config.app).title
+        label = config.app_label or _app_title(config.app)
         request = SimRigRequest(
-            config.app, config.device, config.reference, config.theme, config.seed, arm_kind
+            config.app,
+            config.device,
+            config.reference,
+            config.theme,
+            config.seed,
+            arm_kind,
+            config.device_backend,
         )
         return open_sim_rig(request), label
     from robotest.recorder.hardware import open_hardware_rig
@@ -72,6 +77,18 @@ def open_rig(config: RecordConfig, arm_kind: Literal["4dof", "gantry", "none"]) 
     if config.app_label is None:
         raise ConfigError("on a hardware rig, give --app-label: the app's name under its launcher icon")
     return open_hardware_rig(Path(config.rig), config.device, config.reference), config.app_label
+
+
+def _app_title(app: str) -> str:
+    """The launcher label of a simulated app spec: its title."""
+    from robotest.sim.apps import load_app
+    from robotest.sim.web import is_web_app_arg
+
+    if is_web_app_arg(app):
+        raise ConfigError(
+            f"--app {app!r} is a web app: give its launcher label (the page title) with --app-label"
+        )
+    return load_app(app).title
 
 
 def record(

@@ -36,6 +36,7 @@ class SimRigRequest:
     theme: Literal["light", "dark"]
     seed: int
     arm_kind: ArmKind = "4dof"
+    device_backend: str | None = None  # a registered backend (app, web) or module.path:Factory
 
 
 class _TruthRecords:
@@ -154,6 +155,7 @@ def open_sim_rig(request: SimRigRequest) -> Rig:
             theme=request.theme,
             seed=request.seed,
             arm_kind="gantry" if request.arm_kind == "gantry" else "4dof",
+            device_backend=request.device_backend,
         )
     )
     stations: dict[str, Station] = {}

@@ -14,6 +14,12 @@ device scale 1, so CSS pixels are panel pixels. The device's "OS" is only the gl
   events at the same panel pixels: a tap is touchStart+touchEnd (Chromium turns it into a click), a long
   press is a held touch plus a ``contextmenu`` event at the point and a touchCancel on release (what
   Chrome on a phone does), a drag is touchStart/touchMove…/touchEnd (it scrolls the page like a finger).
+- **OS.** Where the profile has a navigation bar, the device draws one (back, home) over the page's
+  bottom ``nav_bar_px`` rows, edge to edge like an Android app under a 3-button bar, and takes the
+  touches there: back goes back in the page's history while that stays in the app and otherwise leaves
+  to the launcher, as Android's back does at an app's root; home shows the launcher (wallpaper and the
+  app's icon labelled with the page title), and tapping the icon returns to the page as it was. There is
+  no status bar: the page reaches under the cutout, which is what a careless web app does.
 - **Confinement.** The app is its origin (``scheme://host:port`` for http(s), the page's directory for
   ``file://``). Requests to any other origin are aborted (network navigations included), a main-frame
   navigation that still leaves (``file://``, ``data:``) is undone by going back, and popups are closed.
@@ -59,6 +65,7 @@ from robotest.sim.apps.spec import Gesture
 from robotest.sim.gestures import GestureConfig, GestureEvent, GestureRecognizer
 from robotest.sim.panel import PanelGeometry, PanelTruth, TruthWidget
 from robotest.sim.profiles import DeviceProfile
+from robotest.sim.render import View, compose, theme_named, wallpaper
 
 CHROMIUM: Final = "/usr/bin/chromium"
 CHROMIUM_ARGS: Final = (
@@ -312,7 +319,17 @@ class WebDevice:
         self.profile = profile
         self.url = url
         self._refresh_ns = refresh_ns
+        self._theme = theme_named(theme)
+        self._mode = "app"  # app | launcher
+        self._nav_views = _nav_bar_views(profile)
         self._mask = profile.emitting_mask()
+        self._page_mask = self._mask.copy()  # where the page itself senses touches (not under the nav bar)
+        if profile.nav_bar_px:
+            self._page_mask[-profile.nav_bar_px :, :] = False
+        self._page_integral: NDArray[np.int32] = np.asarray(
+            cv2.integral(self._page_mask.astype(np.uint8)), np.int32
+        )
+        self._wallpaper = wallpaper(profile.resolution_px, theme == "dark")
         self._mask_bgr = np.repeat(self._mask.astype(np.uint8)[:, :, None] * 255, 3, axis=2)
         self._integral = cv2.integral(self._mask.astype(np.uint8))
         self._gestures = GestureRecognizer(GestureConfig.for_density(profile.px_per_mm))
@@ -382,33 +399,53 @@ class WebDevice:
 
     def render(self) -> NDArray[np.uint8]:
         if self._frame is None:
-            self._frame = self._screenshot()
+            page = self._screenshot() if self._mode == "app" else self._wallpaper
+            frame = compose(self._os_views(), self._theme, page) if self._os_views() else page.copy()
+            cv2.bitwise_and(frame, self._mask_bgr, dst=frame)  # cutout, corners and frame emit no light
+            self._frame = frame
             self._shot_ns = self._now
         return self._frame
 
     def truth(self) -> PanelTruth:
-        raw = self._evaluate(_TRUTH_JS)
-        widgets = []
-        for item in raw:
+        widgets = [
+            TruthWidget(
+                v.widget_id,
+                v.kind,
+                v.text,
+                v.box,
+                self._visible(v.box),
+                v.operable,
+                self._senses((v.box[0] + v.box[2]) / 2, (v.box[1] + v.box[3]) / 2),
+            )
+            for v in self._os_views()
+            if v.truth
+        ]
+        if self._mode == "launcher":
+            return PanelTruth("launcher", tuple(widgets), self._crashed, False)
+        if self._crashed:  # a dead renderer has no DOM to ask
+            return PanelTruth(self._screen_id(), tuple(widgets), True, False)
+        page_widgets = []
+        for item in self._evaluate(_TRUTH_JS):
             x0, y0, x1, y1 = (int(v) for v in item["box"])
             centre = ((x0 + x1) / 2, (y0 + y1) / 2)
-            widgets.append(
+            page_widgets.append(
                 TruthWidget(
                     str(item["id"]),
                     str(item["kind"]),
                     str(item["text"]),
                     (x0, y0, x1, y1),
-                    self._visible((x0, y0, x1, y1)),
+                    self._visible((x0, y0, x1, y1), self._page_integral),
                     bool(item["operable"]),
-                    bool(item["hit"]) and self._senses(*centre),
+                    bool(item["hit"]) and self._page_senses(*centre),
                 )
             )
-        return PanelTruth(self._screen_id(), tuple(widgets), self._crashed, False)
+        return PanelTruth(self._screen_id(), (*page_widgets, *widgets), self._crashed, False)
 
     # ---- evaluation-only API ----------------------------------------------------------------
     def coverage(self) -> Coverage:
         """V8 precise coverage of the app's scripts so far (see the module docstring for the mapping)."""
-        self._take_coverage()
+        if not self._crashed:  # what a dead renderer ran before it died was taken at the last call
+            self._take_coverage()
         lines_covered = lines_total = branches_covered = branches_total = 0
         ids: set[str] = set()
         for script in self._scripts.values():
@@ -435,7 +472,12 @@ class WebDevice:
         self.advance_to(self._now if at_ns is None else at_ns)
         if not self._senses(x_px, y_px):
             return
-        if kind == "long":
+        if self._mode == "launcher" or not self._page_senses(x_px, y_px):
+            if kind != "long":
+                self._os_tap(x_px, y_px)
+        elif self._crashed:
+            return  # a dead renderer takes no input
+        elif kind == "long":
             self._long_press(x_px, y_px)
             self._end_touch(cancel=True)
         else:
@@ -471,6 +513,12 @@ class WebDevice:
     def _on_gesture(self, ev: GestureEvent) -> None:
         if ev.kind == "down":
             return  # not yet known whether it becomes a tap, a long press or a drag
+        if self._mode == "launcher" or not self._page_senses(ev.start_x, ev.start_y):
+            if ev.kind == "tap":  # the OS's bar and launcher react to taps only
+                self._os_tap(ev.x, ev.y)
+            return
+        if self._crashed:
+            return  # a dead renderer takes no input
         if ev.kind in ("tap", "double_tap"):
             self._tap(ev.x, ev.y)
         elif ev.kind == "long_press":
@@ -512,7 +560,7 @@ class WebDevice:
         """The page changed (or may have): drop the screenshot; unless mid-drag, let the page run what
         the input queued (a hashchange, a timer at 0 ms) and paint a frame, so a photo shows it."""
         self._frame = None
-        if settle:
+        if settle and not self._crashed:
             self._evaluate(_SETTLE_JS)
         if self._left_app:
             self._left_app = False
@@ -523,14 +571,74 @@ class WebDevice:
         xi, yi = int(x), int(y)
         return 0 <= xi < w and 0 <= yi < h and bool(self._mask[yi, xi])
 
-    def _visible(self, box: tuple[int, int, int, int]) -> bool:
+    def _page_senses(self, x: float, y: float) -> bool:
+        w, h = self.profile.resolution_px
+        xi, yi = int(x), int(y)
+        return 0 <= xi < w and 0 <= yi < h and bool(self._page_mask[yi, xi])
+
+    def _visible(self, box: tuple[int, int, int, int], integral: NDArray[np.int32] | None = None) -> bool:
         w, h = self.profile.resolution_px
         x0, y0 = max(0, box[0]), max(0, box[1])
         x1, y1 = min(w, box[2]), min(h, box[3])
         if x1 <= x0 or y1 <= y0:
             return False
-        ii = self._integral
+        ii = self._integral if integral is None else integral
         return int(ii[y1, x1] - ii[y0, x1] - ii[y1, x0] + ii[y0, x0]) > 0
+
+    # ---- OS: navigation bar and launcher --------------------------------------------------
+    def _os_views(self) -> tuple[View, ...]:
+        if self._mode == "app":
+            return self._nav_views
+        w, h = self.profile.resolution_px
+        side = min(w, h) // 4
+        icon = View(
+            "launcher.app",
+            "launcher_icon",
+            self._page_title(),
+            (w // 2 - side // 2, h // 2 - side // 2, w // 2 + side // 2, h // 2 + side // 2 + side // 3),
+            operable=True,
+            icon="star",
+        )
+        return (icon, *self._nav_views)
+
+    def _os_tap(self, x: float, y: float) -> None:
+        hit = next(
+            (
+                v
+                for v in self._os_views()
+                if v.operable and v.box[0] <= x < v.box[2] and v.box[1] <= y < v.box[3]
+            ),
+            None,
+        )
+        if hit is None:
+            return
+        if hit.widget_id == "nav.home":
+            self._mode = "launcher"
+        elif hit.widget_id == "launcher.app":
+            self._mode = "app"
+        elif hit.widget_id == "nav.back" and self._mode == "app":
+            self._back()
+        self._frame = None
+
+    def _back(self) -> None:
+        """History back while the previous entry is the app's; at the app's first page, leave it."""
+        history = self._cdp_send("Page.getNavigationHistory", {})
+        index = int(history["currentIndex"])
+        if index > 0 and str(history["entries"][index - 1]["url"]).startswith(self._origin):
+            try:
+                self._page.go_back(wait_until="commit", timeout=_LOAD_TIMEOUT_MS)
+            except Exception as err:
+                raise DeviceError(f"web device could not go back on {self._page.url!r}: {err}") from err
+            self._settle()
+            self._evaluate(_SETTLE_JS)
+        else:
+            self._mode = "launcher"
+
+    def _page_title(self) -> str:
+        try:
+            return str(self._page.title()) or "Web app"
+        except Exception as err:
+            raise DeviceError(f"web device cannot read the title of {self._page.url!r}: {err}") from err
 
     # ---- confinement ----------------------------------------------------------------------
     def _route(self, route: Any) -> None:
@@ -585,7 +693,6 @@ class WebDevice:
                 f"web device screenshot is {None if image is None else image.shape}, expected {(h, w, 3)}"
             )
         frame: NDArray[np.uint8] = np.asarray(image, np.uint8)
-        cv2.bitwise_and(frame, self._mask_bgr, dst=frame)  # cutout and corners emit no light
         return frame
 
     def _take_coverage(self) -> None:
@@ -630,3 +737,24 @@ class WebDevice:
         if self._left_app:
             self._left_app = False
             self._return_to_app()
+
+
+def _nav_bar_views(profile: DeviceProfile) -> tuple[View, ...]:
+    """The OS navigation bar (back, home) where the profile has one; the same geometry as SimDevice's."""
+    nb = profile.nav_bar_px
+    if not nb:
+        return ()
+    w, h = profile.resolution_px
+    side = nb * 6 // 10
+    buttons = tuple(
+        View(
+            f"nav.{name}",
+            "nav_button",
+            "",
+            (cx - side // 2, h - nb + (nb - side) // 2, cx + side // 2, h - (nb - side) // 2),
+            operable=True,
+            icon=name,
+        )
+        for name, cx in (("back", w // 4), ("home", w // 2))
+    )
+    return (View("nav", "nav_bar", "", (0, h - nb, w, h), truth=False), *buttons)
