@@ -651,7 +651,7 @@ class Recorder:
         if self.rig.truth is None:
             return
         for topic, record in self.rig.truth.records(role, stamp_ns):
-            self.sink.raw(topic, record, stamp_ns)  # type: ignore[arg-type]
+            self.sink.raw(topic, record, stamp_ns)
 
 
 TRANSIT_RADIUS_MARGIN_MM = 15.0

@@ -21,6 +21,7 @@ from robotest.camera.base import Camera
 from robotest.clock import Clock
 from robotest.geometry import DeskPoint
 from robotest.perception.calibration import CameraCalibration
+from robotest.schema.messages import Record
 from robotest.schema.session import Attachment
 
 RigKind = Literal["sim", "hardware"]
@@ -47,7 +48,7 @@ class Station:
 class TruthSource(Protocol):
     """Simulator truth for the ``/sim`` topics: never handed to perception, strategies or bug finding."""
 
-    def records(self, role: str, stamp_ns: int) -> list[tuple[str, object]]:
+    def records(self, role: str, stamp_ns: int) -> list[tuple[str, Record]]:
         """(topic, record) pairs describing ``role``'s device now."""
         ...
 

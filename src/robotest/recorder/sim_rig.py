@@ -21,6 +21,7 @@ from robotest.recorder.rig import MonkeyDoor, Rig, Station, four_dof_links, gant
 from robotest.schema import messages as msg
 from robotest.schema import topics
 from robotest.schema.session import Attachment
+from robotest.sim.apps.spec import Gesture
 from robotest.sim.camera_model import Chessboard
 from robotest.sim.profiles import load_profile
 from robotest.sim.rig import GANTRY_RAIL_Z_MM, MonkeyInjector, SimRig, SimRigConfig, SimTruth, build_sim_rig
@@ -46,7 +47,7 @@ class _TruthRecords:
         self._truth = truth
         self._covered: dict[str, frozenset[str]] = {}
 
-    def records(self, role: str, stamp_ns: int) -> list[tuple[str, object]]:
+    def records(self, role: str, stamp_ns: int) -> list[tuple[str, msg.Record]]:
         panel = self._truth.panel(role)
         coverage = self._truth.coverage(role)
         previous = self._covered.get(role, frozenset())
@@ -95,8 +96,8 @@ class _MonkeyDoor:
         return x * w, y * h
 
     def tap(self, x: float, y: float, kind: str) -> None:
-        gesture = {"click": "tap", "long_click": "long", "double_click": "double"}.get(kind, "tap")
-        self._injector.gesture(gesture, *self._px(x, y))  # type: ignore[arg-type]
+        gestures: dict[str, Gesture] = {"click": "tap", "long_click": "long", "double_click": "double"}
+        self._injector.gesture(gestures.get(kind, "tap"), *self._px(x, y))
 
     def swipe(self, x0: float, y0: float, x1: float, y1: float) -> None:
         self._injector.swipe(*self._px(x0, y0), *self._px(x1, y1))
