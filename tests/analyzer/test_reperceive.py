@@ -78,7 +78,7 @@ def test_other_perception_is_reported_against_the_recording(tmp_path: Path, reco
     assert result.frame_changes, "reading no text must change the widgets of every screen with text"
     assert all(change.lost for change in result.frame_changes)
     lost_text = [c for c in result.frame_changes if any("'" in lost for lost in c.lost)]
-    assert lost_text and all(c.new_fingerprint != c.recorded_fingerprint for c in lost_text)
+    assert lost_text  # screen names are ordinal within a session, so they need not change with the text
     assert all("'" not in gained for c in result.frame_changes for gained in c.gained)
 
 

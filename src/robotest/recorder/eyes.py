@@ -4,7 +4,6 @@ per-frame perception cheap (the undistortion map, the tracked screen quad, the p
 from __future__ import annotations
 
 import difflib
-import hashlib
 import re
 import time
 from dataclasses import dataclass
@@ -19,6 +18,7 @@ from robotest.perception.compare import CompareConfig, compare_screens
 from robotest.perception.ocr import OcrBackend, OcrConfig
 from robotest.perception.pipeline import PerceptionState, perceive
 from robotest.perception.screen import ScreenConfig
+from robotest.perception.state import ScreenRegistry
 from robotest.perception.types import Comparison, ScreenDetection, Widget
 from robotest.perception.widgets import WidgetConfig
 
@@ -36,20 +36,7 @@ class ScreenKind(StrEnum):
 STATUS_BAND = 0.045  # top fraction of a screen where phones keep their status bar
 _CRASH = re.compile(r"(has stopped|keeps stopping|unfortunately)", re.IGNORECASE)
 _ANR = re.compile(r"(isn.?t responding|not responding)", re.IGNORECASE)
-
-
 _DIGITS = re.compile(r"\d")
-_NON_WORD = re.compile(r"[^\w#]+")
-
-
-def fingerprint(widgets: tuple[Widget, ...]) -> str:
-    """A name for the visual GUI state: the set of texts on the screen, with digits masked (a clock,
-    a battery level or a counter does not make a new screen), plus a coarse layout of what has no text."""
-    texts = sorted({_NON_WORD.sub(" ", _DIGITS.sub("#", w.text.lower())).strip() for w in widgets if w.text})
-    shapes = sorted(
-        {f"{w.kind}@{round(w.box.center.x * 4)},{round(w.box.center.y * 8)}" for w in widgets if not w.text}
-    )
-    return hashlib.blake2b("\n".join([*texts, "|", *shapes]).encode(), digest_size=6).hexdigest()
 
 
 @dataclass(frozen=True)
@@ -60,7 +47,7 @@ class Look:
     detection: ScreenDetection
     rectified: NDArray[np.uint8] | None
     widgets: tuple[Widget, ...]
-    fingerprint: str
+    fingerprint: str  # the visual screen's name within this station's session ("screen-3"), "" if none
     kind: ScreenKind
     kind_evidence: str  # the text that made ``kind`` (for the event log)
     perception_ns: int  # wall time perception took
@@ -145,6 +132,9 @@ class Eyes:
         self.compare_config = compare or CompareConfig()
         self.app_label = app_label
         self.launcher: list[str] | None = None  # the launcher's texts, once learned (see learn_launcher)
+        # Screens seen so far: a look's fingerprint names the most similar one (or a new one), so the
+        # same screen re-photographed, with a word misread here and there, keeps its name.
+        self.screens = ScreenRegistry()
 
     def learn_launcher(self, look: Look) -> None:
         """Remember what this device's launcher looks like (a photo taken after pressing home)."""
@@ -157,12 +147,13 @@ class Eyes:
         if seen.rectified is None:
             return Look(frame, seen.detection, None, (), "", ScreenKind.UNKNOWN, "screen not found", elapsed)
         kind, evidence = classify_screen(seen.widgets, self.app_label, self.launcher)
+        name = f"screen-{self.screens.observe(seen.fingerprint)}" if seen.fingerprint is not None else ""
         return Look(
             frame,
             seen.detection,
             seen.rectified,
             seen.widgets,
-            fingerprint(seen.widgets),
+            name,
             kind,
             evidence,
             elapsed,
