@@ -13,12 +13,13 @@ import numpy as np
 from numpy.typing import NDArray
 
 from robotest.camera.base import Frame
+from robotest.geometry import ScreenPoint
 from robotest.perception.calibration import CameraCalibration
 from robotest.perception.compare import CompareConfig, compare_screens
 from robotest.perception.ocr import OcrBackend, OcrConfig
 from robotest.perception.pipeline import PerceptionState, perceive
 from robotest.perception.screen import ScreenConfig
-from robotest.perception.state import ScreenRegistry
+from robotest.perception.state import ScreenFingerprint, ScreenRegistry
 from robotest.perception.types import Comparison, ScreenDetection, Widget
 from robotest.perception.widgets import WidgetConfig
 
@@ -52,6 +53,7 @@ class Look:
     kind_evidence: str  # the text that made ``kind`` (for the event log)
     perception_ns: int  # wall time perception took
     error: str = ""  # why the widgets are missing on a found screen (an OCR engine failure), else ""
+    signature: ScreenFingerprint | None = None  # words and layout, for telling two looks' screens apart
 
     @staticmethod
     def blind(frame: Frame, why: str) -> Look:
@@ -83,8 +85,15 @@ def classify_screen(
     return ScreenKind.APP, ""
 
 
+SAME_SCREEN_SIMILARITY = 0.4  # measured: same-screen pairs across two phones 0.57+ (p10), others <= 0.29
+
+
 def screens_agree(a: Look, b: Look) -> bool:
-    """Whether two devices show the same screen, by their texts below the status bar."""
+    """Whether two devices show the same screen: by their texts below the status bar, or by words and
+    layout together (a cutout hides a few words on one device; the layout still agrees)."""
+    sa, sb = a.signature, b.signature
+    if sa is not None and sb is not None and sa.similarity(sb) >= SAME_SCREEN_SIMILARITY:
+        return True
     texts_a, texts_b = _texts_below_status_bar(a.widgets), _texts_below_status_bar(b.widgets)
     if not texts_a or not texts_b:
         return not texts_a and not texts_b and a.detection.found == b.detection.found
@@ -132,13 +141,16 @@ class Eyes:
         self.compare_config = compare or CompareConfig()
         self.app_label = app_label
         self.launcher: list[str] | None = None  # the launcher's texts, once learned (see learn_launcher)
+        self.launcher_icon: ScreenPoint | None = None
         # Screens seen so far: a look's fingerprint names the most similar one (or a new one), so the
         # same screen re-photographed, with a word misread here and there, keeps its name.
         self.screens = ScreenRegistry()
 
-    def learn_launcher(self, look: Look) -> None:
-        """Remember what this device's launcher looks like (a photo taken after pressing home)."""
+    def learn_launcher(self, look: Look, app_icon: ScreenPoint) -> None:
+        """Remember what this device's launcher looks like (a photo taken after pressing home) and
+        where the app's icon is on it."""
         self.launcher = _texts_below_status_bar(look.widgets)
+        self.launcher_icon = app_icon
 
     def look(self, frame: Frame) -> Look:
         start = time.perf_counter_ns()
@@ -158,6 +170,7 @@ class Eyes:
             evidence,
             elapsed,
             seen.error,
+            seen.fingerprint,
         )
 
     def compare(self, before: Look, after: Look) -> Comparison:

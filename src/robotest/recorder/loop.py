@@ -19,6 +19,7 @@ Nothing here reads a device: only photos and the arm's own state.
 
 from __future__ import annotations
 
+import difflib
 import math
 import signal
 import time
@@ -342,6 +343,11 @@ class Recorder:
             if self._tap_text(step, role, look, (self.app_label.lower(),)):
                 self._event(self.rig.clock.now_ns(), step, "app_relaunched", self.app_label, role=role)
                 return True
+            icon = state.eyes.launcher_icon
+            if icon is not None:  # the label was misread this time: the icon is where it was at the start
+                self._perform_recovery(step, role, Decision(OperationKind.CLICK, icon))
+                self._event(self.rig.clock.now_ns(), step, "app_relaunched", self.app_label, role=role)
+                return True
             raise RecorderError(
                 f"the launcher is showing but no icon labelled {self.app_label!r} was found on it; "
                 "check the app label (--app-label) or place the app's icon on the first launcher page"
@@ -363,10 +369,10 @@ class Recorder:
         self._perform_recovery(0, role, Decision(OperationKind.HOME, motions.NavigationLayout().home))
         home = self._require_look(state)
         label = self.app_label.lower()
-        shows_icon = any(w.text.strip().lower() == label for w in home.widgets)
-        if not shows_icon or not state.eyes.compare(app, home).changed:
+        icon = _widget_reading(home.widgets, (label,))
+        if icon is None or not state.eyes.compare(app, home).changed:
             return
-        state.eyes.learn_launcher(home)
+        state.eyes.learn_launcher(home, icon.box.center)
         self._event(
             self.rig.clock.now_ns(), 0, "launcher_learned", "pressed home to learn the launcher", role=role
         )
@@ -394,13 +400,13 @@ class Recorder:
         return self._perform_recovery(step, role, home)
 
     def _tap_text(self, step: int, role: str, look: Look, texts: tuple[str, ...]) -> bool:
-        for wanted in texts:
-            for widget in look.widgets:
-                if widget.text.strip().lower() == wanted:
-                    return self._perform_recovery(
-                        step, role, Decision(OperationKind.CLICK, widget.box.center, None, widget)
-                    )
-        return False
+        """Tap the widget reading one of ``texts`` (in order of preference; OCR may misread a letter)."""
+        widget = _widget_reading(look.widgets, texts)
+        if widget is None:
+            return False
+        return self._perform_recovery(
+            step, role, Decision(OperationKind.CLICK, widget.box.center, None, widget)
+        )
 
     def _perform_recovery(self, step: int, role: str, decision: Decision) -> bool:
         """A recovery operation: logged like any operation (strategy "recovery"), then observed."""
@@ -692,6 +698,16 @@ def _segment_distance_to_base(a: DeskPoint, b: DeskPoint) -> float:
     length2 = dx * dx + dy * dy
     t = 0.0 if length2 == 0 else max(0.0, min(1.0, -(a.x * dx + a.y * dy) / length2))
     return math.hypot(a.x + dx * t, a.y + dy * t)
+
+
+def _widget_reading(widgets: tuple[Widget, ...], texts: tuple[str, ...]) -> Widget | None:
+    """The widget whose text is (close to) the first of ``texts`` found."""
+    for wanted in texts:
+        readings = {w.text.strip().lower(): w for w in widgets if w.text.strip()}
+        match = difflib.get_close_matches(wanted, list(readings), n=1, cutoff=0.8)
+        if match:
+            return readings[match[0]]
+    return None
 
 
 def _counterpart(reference: Widget, candidate: Widget) -> bool:
