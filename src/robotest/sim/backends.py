@@ -25,7 +25,7 @@ from numpy.typing import NDArray
 from robotest.errors import ConfigError
 from robotest.sim.apps import Coverage, load_app
 from robotest.sim.apps.spec import Gesture
-from robotest.sim.gestures import LONG_PRESS_NS
+from robotest.sim.gestures import LONG_PRESS_NS, swipe_trace
 from robotest.sim.panel import PanelGeometry, PanelTruth, SimPanel
 from robotest.sim.profiles import DeviceProfile
 
@@ -197,9 +197,5 @@ class PanelOnly:
         at_ns: int | None = None,
     ) -> None:
         t0 = self._now if at_ns is None else at_ns
-        (x0, y0), (x1, y1) = start_px, end_px
-        steps = max(2, duration_ns // 10_000_000)
-        for k in range(steps + 1):
-            f = k / steps
-            self.touch(t0 + duration_ns * k // steps, x0 + (x1 - x0) * f, y0 + (y1 - y0) * f, True)
-        self.touch(t0 + duration_ns + 10_000_000, x1, y1, False)
+        for stamp, x, y, down in swipe_trace(start_px, end_px, t0, duration_ns):
+            self.touch(stamp, x, y, down)

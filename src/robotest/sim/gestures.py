@@ -105,3 +105,16 @@ class GestureRecognizer:
 
 def _dist(x0: float, y0: float, x1: float, y1: float) -> float:
     return float(((x0 - x1) ** 2 + (y0 - y1) ** 2) ** 0.5)
+
+
+def swipe_trace(
+    start_px: tuple[float, float], end_px: tuple[float, float], t0_ns: int, duration_ns: int
+) -> list[tuple[int, float, float, bool]]:
+    """A straight synthetic swipe as 100 Hz touch samples (stamp, x, y, down), ending with the lift."""
+    (x0, y0), (x1, y1) = start_px, end_px
+    steps = max(2, duration_ns // 10_000_000)
+    fractions = [(k, k / steps) for k in range(steps + 1)]
+    samples = [
+        (t0_ns + duration_ns * k // steps, x0 + (x1 - x0) * f, y0 + (y1 - y0) * f, True) for k, f in fractions
+    ]
+    return [*samples, (t0_ns + duration_ns + 10_000_000, x1, y1, False)]

@@ -62,7 +62,7 @@ from numpy.typing import NDArray
 from robotest.errors import ConfigError, DeviceError
 from robotest.sim.apps import Coverage
 from robotest.sim.apps.spec import Gesture
-from robotest.sim.gestures import GestureConfig, GestureEvent, GestureRecognizer
+from robotest.sim.gestures import GestureConfig, GestureEvent, GestureRecognizer, swipe_trace
 from robotest.sim.panel import PanelGeometry, PanelTruth, TruthWidget
 from robotest.sim.profiles import DeviceProfile
 from robotest.sim.render import View, compose, theme_named, wallpaper
@@ -495,12 +495,8 @@ class WebDevice:
     ) -> None:
         """INTRUSIVE: a synthetic straight swipe as 100 Hz touch samples (Monkey baseline only)."""
         t0 = self._now if at_ns is None else at_ns
-        (x0, y0), (x1, y1) = start_px, end_px
-        steps = max(2, duration_ns // 10_000_000)
-        for k in range(steps + 1):
-            f = k / steps
-            self.touch(t0 + duration_ns * k // steps, x0 + (x1 - x0) * f, y0 + (y1 - y0) * f, True)
-        self.touch(t0 + duration_ns + 10_000_000, x1, y1, False)
+        for stamp, x, y, down in swipe_trace(start_px, end_px, t0, duration_ns):
+            self.touch(stamp, x, y, down)
 
     def close(self) -> None:
         """Close this device's browser context (the shared Chromium stays for other devices)."""
