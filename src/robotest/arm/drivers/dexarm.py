@@ -14,10 +14,10 @@ import re
 import time
 from dataclasses import dataclass, field
 
-from robotest.arm.base import Arm, ArmTelemetry, JointSample, MoveResult
-from robotest.arm.drivers.serial_link import SerialLink
+from robotest.arm.base import JointSample, MoveResult
+from robotest.arm.drivers.serial_link import SerialArm
 from robotest.arm.kinematics import JOINT_NAMES, ArmGeometry, inverse
-from robotest.clock import Clock, WallClock
+from robotest.clock import Clock
 from robotest.errors import ArmError, ConfigError, DriverError
 from robotest.geometry import DeskPoint
 
@@ -52,17 +52,14 @@ def dexarm_to_desk(x: float, y: float, z: float, z_offset_mm: float) -> DeskPoin
     return DeskPoint(y, -x, z + z_offset_mm)
 
 
-class DexArmDriver(Arm):
+class DexArmDriver(SerialArm):
     """A Rotrics DexArm on a serial port."""
 
     name = "dexarm"
 
     def __init__(self, config: DexArmConfig, clock: Clock | None = None) -> None:
         self.config = config
-        self.telemetry = ArmTelemetry()
-        self._clock: Clock = clock if clock is not None else WallClock()
-        self._link = SerialLink(config.port, self._clock, self.telemetry, config.baudrate)
-        self._travel_mm = 0.0
+        super().__init__(config.port, config.baudrate, clock)
         try:
             self._tip = self._query_position()
         except DriverError:
@@ -83,8 +80,9 @@ class DexArmDriver(Arm):
             try:
                 line = raw.decode("ascii").strip()
             except UnicodeDecodeError as err:
-                raise DriverError(f"DexArm on {self.config.port}: unreadable reply {raw!r} to {text!r}; "
-                                  "check the baud rate") from err
+                raise DriverError(
+                    f"DexArm on {self.config.port}: unreadable reply {raw!r} to {text!r}; check the baud rate"
+                ) from err
             if line == "ok":
                 return data
             if line.lower().startswith("error") or line.startswith("echo:Unknown command"):
@@ -95,8 +93,10 @@ class DexArmDriver(Arm):
             if not line:
                 continue
             if _DATA_LINE.match(line) is None:
-                raise DriverError(f"DexArm on {self.config.port}: unexpected reply {line!r} to {text!r} "
-                                  "(expected 'ok', data or an error)")
+                raise DriverError(
+                    f"DexArm on {self.config.port}: unexpected reply {line!r} to {text!r} "
+                    "(expected 'ok', data or an error)"
+                )
             data.append(line)
 
     def _query_position(self) -> DeskPoint:
@@ -139,10 +139,3 @@ class DexArmDriver(Arm):
 
     def joint_sample(self) -> JointSample:
         return self._joint_sample_at(self.position())
-
-    @property
-    def travel_mm(self) -> float:
-        return self._travel_mm
-
-    def close(self) -> None:
-        self._link.close()

@@ -17,9 +17,9 @@ import time
 from dataclasses import dataclass
 from enum import IntEnum
 
-from robotest.arm.base import Arm, ArmTelemetry, JointSample, MoveResult
-from robotest.arm.drivers.serial_link import SerialLink
-from robotest.clock import Clock, WallClock, seconds_to_ns
+from robotest.arm.base import JointSample, MoveResult
+from robotest.arm.drivers.serial_link import SerialArm
+from robotest.clock import Clock, seconds_to_ns
 from robotest.errors import ArmError, ConfigError, DriverError
 from robotest.geometry import DeskPoint
 
@@ -93,17 +93,14 @@ class DobotPose:
     joints_deg: tuple[float, float, float, float]
 
 
-class DobotDriver(Arm):
+class DobotDriver(SerialArm):
     """A Dobot Magician on a serial port."""
 
     name = "dobot"
 
     def __init__(self, config: DobotConfig, clock: Clock | None = None) -> None:
         self.config = config
-        self.telemetry = ArmTelemetry()
-        self._clock: Clock = clock if clock is not None else WallClock()
-        self._link = SerialLink(config.port, self._clock, self.telemetry, config.baudrate)
-        self._travel_mm = 0.0
+        super().__init__(config.port, config.baudrate, clock)
         try:
             self.request(DobotCommand.QUEUED_CMD_CLEAR, CTRL_WRITE)
             self.request(DobotCommand.QUEUED_CMD_START_EXEC, CTRL_WRITE)
@@ -121,8 +118,10 @@ class DobotDriver(Arm):
         if header[:2] != HEADER:
             rest = self._drain_garbage()
             self._link.log_received(header + rest)
-            raise DriverError(f"{where}: garbage {(header + rest)[:32].hex(' ')} instead of a frame header "
-                              "AA AA; check the baud rate and that this is a Dobot")
+            raise DriverError(
+                f"{where}: garbage {(header + rest)[:32].hex(' ')} instead of a frame header "
+                "AA AA; check the baud rate and that this is a Dobot"
+            )
         body = self._link.read_exact(header[2] + 1, timeout)
         frame = header + body
         self._link.log_received(frame)
@@ -130,8 +129,10 @@ class DobotDriver(Arm):
         if len(payload) < 2 or not checksum_ok(payload, value):
             raise DriverError(f"{where}: bad checksum in frame {frame.hex(' ')}")
         if payload[0] != command:
-            raise DriverError(f"{where}: got a reply to command id {payload[0]}: the replies are out of step "
-                              "with the commands")
+            raise DriverError(
+                f"{where}: got a reply to command id {payload[0]}: the replies are out of step "
+                "with the commands"
+            )
         return payload[2:]
 
     def _drain_garbage(self) -> bytes:
@@ -151,8 +152,10 @@ class DobotDriver(Arm):
 
     def _queued_index(self, params: bytes, what: str) -> int:
         if len(params) < 8:
-            raise DriverError(f"Dobot on {self.config.port}: {what} returned {len(params)} bytes, expected a "
-                              "uint64 queue index")
+            raise DriverError(
+                f"Dobot on {self.config.port}: {what} returned {len(params)} bytes, expected a "
+                "uint64 queue index"
+            )
         index: int = struct.unpack_from("<Q", params)[0]
         return index
 
@@ -168,29 +171,40 @@ class DobotDriver(Arm):
             raise ArmError(f"move speed must be > 0 mm/s, got {speed_mm_s}")
         start, start_ns = self._pose.tip, self._clock.now_ns()
         accel = self.config.accel_mm_s2
-        self.request(DobotCommand.PTP_COORDINATE_PARAMS, CTRL_WRITE_QUEUED,
-                     struct.pack("<4f", speed_mm_s, speed_mm_s, accel, accel))
+        self.request(
+            DobotCommand.PTP_COORDINATE_PARAMS,
+            CTRL_WRITE_QUEUED,
+            struct.pack("<4f", speed_mm_s, speed_mm_s, accel, accel),
+        )
         z = target.z - self.config.z_offset_mm
-        reply = self.request(DobotCommand.SET_PTP_CMD, CTRL_WRITE_QUEUED,
-                             struct.pack("<B4f", PTP_MOVL_XYZ, target.x, target.y, z, self._pose.r_deg))
+        reply = self.request(
+            DobotCommand.SET_PTP_CMD,
+            CTRL_WRITE_QUEUED,
+            struct.pack("<B4f", PTP_MOVL_XYZ, target.x, target.y, z, self._pose.r_deg),
+        )
         index = self._queued_index(reply, "SetPTPCmd")
         deadline = time.monotonic() + self.config.motion_timeout_s
         while True:
-            current = self._queued_index(self.request(DobotCommand.GET_QUEUED_CMD_CURRENT_INDEX, CTRL_READ),
-                                         "GetQueuedCmdCurrentIndex")
+            current = self._queued_index(
+                self.request(DobotCommand.GET_QUEUED_CMD_CURRENT_INDEX, CTRL_READ), "GetQueuedCmdCurrentIndex"
+            )
             self._pose = self._query_pose()
             self._sample(self._pose)
             if current >= index:
                 break
             if time.monotonic() > deadline:
-                raise DriverError(f"Dobot on {self.config.port} still moving to {target} after "
-                                  f"{self.config.motion_timeout_s:g} s (queue at {current}, move is {index})")
+                raise DriverError(
+                    f"Dobot on {self.config.port} still moving to {target} after "
+                    f"{self.config.motion_timeout_s:g} s (queue at {current}, move is {index})"
+                )
             self._clock.sleep_ns(seconds_to_ns(self.config.poll_interval_s))
         alarms = self.request(DobotCommand.GET_ALARMS_STATE, CTRL_READ)
         if any(alarms):
             self.request(DobotCommand.CLEAR_ALL_ALARMS_STATE, CTRL_WRITE)
-            raise DriverError(f"Dobot on {self.config.port} raised alarms {alarms.hex()} moving to {target}: "
-                              "the target is probably out of reach (alarms cleared)")
+            raise DriverError(
+                f"Dobot on {self.config.port} raised alarms {alarms.hex()} moving to {target}: "
+                "the target is probably out of reach (alarms cleared)"
+            )
         path = start.distance_to(self._pose.tip)
         self._travel_mm += path
         return MoveResult(start, self._pose.tip, self._clock.now_ns() - start_ns, path)
@@ -212,10 +226,3 @@ class DobotDriver(Arm):
     def joint_sample(self) -> JointSample:
         self._pose = self._query_pose()
         return self._joint_sample_of(self._pose)
-
-    @property
-    def travel_mm(self) -> float:
-        return self._travel_mm
-
-    def close(self) -> None:
-        self._link.close()

@@ -12,8 +12,8 @@ import time
 
 import serial
 
-from robotest.arm.base import ArmExchange, ArmTelemetry
-from robotest.clock import Clock
+from robotest.arm.base import Arm, ArmExchange, ArmTelemetry
+from robotest.clock import Clock, WallClock
 from robotest.errors import DriverError
 
 # How long one low-level read may block while waiting for bytes; deadlines are checked in between.
@@ -39,8 +39,10 @@ class SerialLink:
                 write_timeout=1.0,
             )
         except (serial.SerialException, OSError, ValueError) as err:
-            raise DriverError(f"cannot open serial port {port!r} at {baudrate} baud: {err}; check the cable, "
-                              "the port name and that no other program holds it") from err
+            raise DriverError(
+                f"cannot open serial port {port!r} at {baudrate} baud: {err}; check the cable, "
+                "the port name and that no other program holds it"
+            ) from err
 
     def _log(self, direction: str, data: bytes) -> None:
         if data:
@@ -54,8 +56,9 @@ class SerialLink:
             self._serial.write(data)
             self._serial.flush()
         except (serial.SerialException, OSError) as err:
-            raise DriverError(f"writing to {self.port} failed ({err}): the port vanished or the arm "
-                              "was unplugged") from err
+            raise DriverError(
+                f"writing to {self.port} failed ({err}): the port vanished or the arm was unplugged"
+            ) from err
 
     def _fill(self, deadline: float) -> bool:
         """Read whatever arrives before ``deadline`` into the buffer; False once it has passed."""
@@ -66,8 +69,9 @@ class SerialLink:
             chunk = self._serial.read(max(1, waiting))
         except (serial.SerialException, OSError, TypeError) as err:
             # pyserial raises TypeError from a read on a port closed under it.
-            raise DriverError(f"reading from {self.port} failed ({err}): the port vanished or the arm "
-                              "was unplugged") from err
+            raise DriverError(
+                f"reading from {self.port} failed ({err}): the port vanished or the arm was unplugged"
+            ) from err
         self._buffer.extend(chunk)
         return True
 
@@ -111,3 +115,20 @@ class SerialLink:
     def close(self) -> None:
         if self._serial.is_open:
             self._serial.close()
+
+
+class SerialArm(Arm):
+    """What every serial-port driver shares: the link, the clock, the telemetry and the travel count."""
+
+    def __init__(self, port: str, baudrate: int, clock: Clock | None) -> None:
+        self.telemetry = ArmTelemetry()
+        self._clock: Clock = clock if clock is not None else WallClock()
+        self._link = SerialLink(port, self._clock, self.telemetry, baudrate)
+        self._travel_mm = 0.0
+
+    @property
+    def travel_mm(self) -> float:
+        return self._travel_mm
+
+    def close(self) -> None:
+        self._link.close()

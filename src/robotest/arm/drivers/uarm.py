@@ -17,10 +17,10 @@ import time
 from dataclasses import dataclass, field
 from typing import Literal
 
-from robotest.arm.base import Arm, ArmTelemetry, JointSample, MoveResult
-from robotest.arm.drivers.serial_link import SerialLink
+from robotest.arm.base import JointSample, MoveResult
+from robotest.arm.drivers.serial_link import SerialArm
 from robotest.arm.kinematics import JOINT_NAMES, ArmGeometry, inverse
-from robotest.clock import Clock, WallClock, seconds_to_ns
+from robotest.clock import Clock, seconds_to_ns
 from robotest.errors import ArmError, ConfigError, DriverError
 from robotest.geometry import DeskPoint
 
@@ -64,19 +64,16 @@ class UArmConfig:
                 raise ConfigError(f"UArmConfig.{name} must be > 0 s, got {getattr(self, name)}")
 
 
-class UArmDriver(Arm):
+class UArmDriver(SerialArm):
     """A uArm Swift Pro on a serial port."""
 
     name = "uarm"
 
     def __init__(self, config: UArmConfig, clock: Clock | None = None) -> None:
         self.config = config
-        self.telemetry = ArmTelemetry()
-        self._clock: Clock = clock if clock is not None else WallClock()
-        self._link = SerialLink(config.port, self._clock, self.telemetry, config.baudrate)
+        super().__init__(config.port, config.baudrate, clock)
         self._sequence = 0
         self.reports: list[str] = []  # unsolicited @ lines, newest last
-        self._travel_mm = 0.0
         try:
             self._tip = self._query_position()
         except DriverError:
@@ -93,20 +90,26 @@ class UArmDriver(Arm):
         while True:
             remaining = deadline - time.monotonic()
             if remaining <= 0:
-                raise DriverError(f"uArm on {self.config.port}: no reply to #{seq} {text!r} within "
-                                  f"{self.config.reply_timeout_s:g} s")
+                raise DriverError(
+                    f"uArm on {self.config.port}: no reply to #{seq} {text!r} within "
+                    f"{self.config.reply_timeout_s:g} s"
+                )
             line = self._link.read_line(remaining)
             if line.startswith(b"@"):
                 self.reports.append(line.decode("ascii", "replace"))
                 continue
             match = _REPLY.match(line.strip())
             if match is None:
-                raise DriverError(f"uArm on {self.config.port}: unreadable reply {line!r} to #{seq} {text!r} "
-                                  "(expected '$n ok ...'); check the baud rate and that this is a uArm")
+                raise DriverError(
+                    f"uArm on {self.config.port}: unreadable reply {line!r} to #{seq} {text!r} "
+                    "(expected '$n ok ...'); check the baud rate and that this is a uArm"
+                )
             if int(match.group(1)) != seq:
                 got = match.group(1).decode()
-                raise DriverError(f"uArm on {self.config.port}: reply ${got} to command #{seq} {text!r}: the "
-                                  "replies are out of step with the commands")
+                raise DriverError(
+                    f"uArm on {self.config.port}: reply ${got} to command #{seq} {text!r}: the "
+                    "replies are out of step with the commands"
+                )
             words = (match.group(2) or b"").decode("ascii", "replace").split()
             errors = [w for w in words if _ERROR_TOKEN.match(w)]
             if errors:
@@ -115,8 +118,10 @@ class UArmDriver(Arm):
                     f"uArm on {self.config.port} refused #{seq} {text!r}: {errors[0]} ({meaning})"
                 )
             if not words or words[0] != "ok":
-                raise DriverError(f"uArm on {self.config.port}: reply {line!r} to #{seq} {text!r} is neither "
-                                  "'ok' nor an error code")
+                raise DriverError(
+                    f"uArm on {self.config.port}: reply {line!r} to #{seq} {text!r} is neither "
+                    "'ok' nor an error code"
+                )
             return words[1:]
 
     def _query_position(self) -> DeskPoint:
@@ -158,8 +163,10 @@ class UArmDriver(Arm):
         deadline = time.monotonic() + self.config.motion_timeout_s
         while self._is_moving():
             if time.monotonic() > deadline:
-                raise DriverError(f"uArm on {self.config.port} still moving to {target} after "
-                                  f"{self.config.motion_timeout_s:g} s")
+                raise DriverError(
+                    f"uArm on {self.config.port} still moving to {target} after "
+                    f"{self.config.motion_timeout_s:g} s"
+                )
             self._sample(self._query_position())
             self._clock.sleep_ns(seconds_to_ns(self.config.poll_interval_s))
         self._tip = self._query_position()
@@ -183,10 +190,3 @@ class UArmDriver(Arm):
 
     def joint_sample(self) -> JointSample:
         return self._joint_sample_at(self.position())
-
-    @property
-    def travel_mm(self) -> float:
-        return self._travel_mm
-
-    def close(self) -> None:
-        self._link.close()
