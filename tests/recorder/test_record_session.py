@@ -4,7 +4,7 @@ from pathlib import Path
 
 import pytest
 
-from robotest.recorder.loop import Budget
+from robotest.recorder.loop import Budget, RecordParams
 from robotest.recorder.record import RecordConfig, record
 from robotest.schema import SessionReader, check, topics
 from robotest.schema import messages as msg
@@ -80,9 +80,41 @@ def test_decisions_do_not_depend_on_the_simulators_truth(first: Path, tmp_path: 
     assert decisions(blind) == decisions(first)
 
 
-def test_a_reference_device_mirrors_every_operation(tmp_path: Path) -> None:
-    path = session(tmp_path, "mirror.mcap", reference="phone-regular", budget=Budget(steps=2))
+def test_a_reference_device_mirrors_every_operation_and_probes_what_the_notch_hides(tmp_path: Path) -> None:
+    path = session(
+        tmp_path, "mirror.mcap", app="shopping", seed=1, reference="phone-regular", budget=Budget(steps=2)
+    )
     with SessionReader(path) as reader:
         dut = [s.step for s in reader.records(topics.step("dut"), msg.StepResult)]
         ref = [s.step for s in reader.records(topics.step("ref"), msg.StepResult)]
+        probes = [
+            o for o in reader.records(topics.OPERATION, msg.Operation) if o.strategy == msg.PROBE_STRATEGY
+        ]
+        candidates = [e for e in reader.records(topics.EVENTS, msg.Event) if e.kind == "compat_candidate"]
+        hidden = next(
+            w
+            for t in reader.records(topics.sim_truth("dut"), msg.SimTruth)
+            for w in t.widgets
+            if w.id == "search"  # truth, for the test's judgement only
+        )
     assert dut == ref == [1, 2]
+    # The search icon sits wholly under phone-notch's notch: only the reference shows it, so it is probed,
+    # and the probe changes the reference alone.
+    x0, y0, x1, y1 = hidden.box_px
+    assert not hidden.visible
+    probed = [(p.step, p.x * 720, p.y * 1560) for p in probes]
+    assert any(x0 <= x <= x1 and y0 <= y <= y1 for _, x, y in probed), probed
+    assert [e.step for e in candidates] == [step for step, x, y in probed if x0 <= x <= x1 and y0 <= y <= y1]
+
+
+def test_without_probing_only_the_strategy_decides(tmp_path: Path) -> None:
+    path = session(
+        tmp_path,
+        "noprobe.mcap",
+        app="shopping",
+        seed=1,
+        reference="phone-regular",
+        budget=Budget(steps=1),
+        params=RecordParams(probe_reference_only=False),
+    )
+    assert {strategy for *_, strategy in decisions(path)} <= {"pop-center", msg.RECOVERY_STRATEGY}

@@ -122,10 +122,15 @@ def find_crash_bugs(log: SessionLog, last_operations: int = 1) -> list[CrashBug]
 
 
 def find_compat_bugs(log: SessionLog) -> list[CompatBug]:
-    """Compatibility bugs of a mirrored session (device under test + reference), deduplicated."""
+    """Compatibility bugs of a mirrored session (device under test + reference), deduplicated.
+
+    Two candidates are one bug when they touched the same place (at ``POSITION_GRID``) and took the
+    reference to the same screen: a click and a double click on one hidden icon, or OCR reading its
+    glyph as a letter once, do not make another bug; the same place on another screen does."""
     dut_settled = log.settled_stamps(ROLE_DUT)
     ref_settled = log.settled_stamps(ROLE_REF)
     fingerprints = {w.stamp_ns: w.screen_fingerprint for w in log.widgets.get(ROLE_DUT, ())}
+    ref_fingerprints = {w.stamp_ns: w.screen_fingerprint for w in log.widgets.get(ROLE_REF, ())}
     by_step = {op.step: op for op in log.main_operations}
     found: dict[str, CompatBug] = {}
     for event in log.events:
@@ -139,7 +144,8 @@ def find_compat_bugs(log: SessionLog) -> list[CompatBug]:
         ref_after = _int(data.get("ref_frame_ns")) or (ref_settled[-1] if ref_settled else event.stamp_ns)
         fingerprint = fingerprints.get(dut_before, "") if dut_before is not None else ""
         step = PathStep.of(op)
-        key = _key("compat", fingerprint, step.signature)
+        place = f"@{round(op.x / POSITION_GRID)},{round(op.y / POSITION_GRID)}"
+        key = _key("compat", place, ref_fingerprints.get(ref_after, ""))
         if key in found:
             found[key] = replace(found[key], steps=(*found[key].steps, event.step))
         else:

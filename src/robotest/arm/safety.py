@@ -35,12 +35,16 @@ class DeviceSurface:
     name: str
     screen: ScreenToDesk
     body_margin_mm: float = 6.0  # bezel: the body extends this far beyond the screen on every side
+    # The bezel in screen units (u, v); over_body is asked for every sample of every motion.
+    _margin_uv: tuple[float, float] = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         if self.body_margin_mm < 0:
             raise ConfigError(
                 f"DeviceSurface {self.name!r}: body_margin_mm must be >= 0, got {self.body_margin_mm}"
             )
+        width, height = self.screen.scale_mm
+        object.__setattr__(self, "_margin_uv", (self.body_margin_mm / width, self.body_margin_mm / height))
 
     def _screen_uv(self, point: DeskPoint) -> tuple[float, float]:
         uv = self.screen.to_screen(point)
@@ -58,8 +62,7 @@ class DeviceSurface:
 
     def over_body(self, point: DeskPoint) -> bool:
         u, v = self._screen_uv(point)
-        width, height = self.screen.scale_mm
-        mu, mv = self.body_margin_mm / width, self.body_margin_mm / height
+        mu, mv = self._margin_uv
         return -mu <= u <= 1.0 + mu and -mv <= v <= 1.0 + mv
 
 

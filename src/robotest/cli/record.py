@@ -12,7 +12,7 @@ from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, T
 from robotest.clock import seconds_to_ns
 from robotest.errors import ConfigError
 from robotest.explore.base import strategy_names
-from robotest.recorder.loop import Budget, RecordSummary
+from robotest.recorder.loop import Budget, RecordParams, RecordSummary
 from robotest.recorder.loop import Progress as SessionProgress
 from robotest.recorder.record import RecordConfig, record
 
@@ -74,6 +74,11 @@ def record_command(
     no_truth: bool = typer.Option(
         False, "--no-truth", help="Simulated rig: do not log the simulator's truth (/sim topics)."
     ),
+    no_probe: bool = typer.Option(
+        False,
+        "--no-probe",
+        help="With --reference: do not click the widgets only the reference shows (the paper's method).",
+    ),
 ) -> None:
     """Record a session: explore the app, log every frame, detection, decision, command and event."""
     if (steps is None) == (duration is None):
@@ -96,6 +101,7 @@ def record_command(
         overwrite=overwrite,
         device_backend=device_backend,
         log_truth=not no_truth,
+        params=RecordParams(probe_reference_only=not no_probe),
     )
     console = Console(stderr=True)
     summary = record_with_progress(config, console)

@@ -4,16 +4,18 @@ per-frame perception cheap (the undistortion map, the tracked screen quad, the p
 from __future__ import annotations
 
 import difflib
+import math
 import re
 import time
 from dataclasses import dataclass
 from enum import StrEnum
 
+import cv2
 import numpy as np
 from numpy.typing import NDArray
 
 from robotest.camera.base import Frame
-from robotest.geometry import ScreenPoint
+from robotest.geometry import ScreenBox, ScreenPoint
 from robotest.perception.calibration import CameraCalibration
 from robotest.perception.compare import CompareConfig, compare_screens
 from robotest.perception.ocr import OcrBackend, OcrConfig
@@ -35,6 +37,12 @@ class ScreenKind(StrEnum):
 
 
 STATUS_BAND = 0.045  # top fraction of a screen where phones keep their status bar
+LIKENESS_MARGIN = 0.015  # of the screen width: how far two devices' rectified screens may be offset
+FLAT_STD = 4.0  # grey levels: a crop this uniform shows nothing
+THUMBNAIL_SIZE = (32, 72)  # width, height of a screen thumbnail (a phone's aspect)
+# Measured over one 200-step session's 460 photos of two phones: the launcher against its learned photo
+# 0.999 or more, every other screen 0.49 at most.
+LAUNCHER_LIKENESS = 0.9
 _CRASH = re.compile(r"(has stopped|keeps stopping|unfortunately)", re.IGNORECASE)
 _ANR = re.compile(r"(isn.?t responding|not responding)", re.IGNORECASE)
 _DIGITS = re.compile(r"\d")
@@ -100,6 +108,41 @@ def screens_agree(a: Look, b: Look) -> bool:
     return texts_agree(texts_a, texts_b)
 
 
+def region_likeness(reference: NDArray[np.uint8], other: NDArray[np.uint8], box: ScreenBox) -> float:
+    """How alike ``box`` of the ``reference`` rectified screen looks on ``other`` (another device showing
+    the same screen), as the best normalised cross-correlation over a small search margin: two
+    photographs of one widget score about 0.9 even where OCR read them differently; a widget covered by a
+    cutout scores near 0."""
+    h, w = reference.shape[:2]
+    x0, y0 = max(0, int(box.x0 * w)), max(0, int(box.y0 * h))
+    x1, y1 = min(w, math.ceil(box.x1 * w)), min(h, math.ceil(box.y1 * h))
+    if x1 - x0 < 3 or y1 - y0 < 3:
+        return 1.0  # too small to tell: no evidence of a difference
+    template = cv2.cvtColor(reference[y0:y1, x0:x1], cv2.COLOR_BGR2GRAY)
+    resized = cv2.resize(other, (w, h), interpolation=cv2.INTER_AREA) if other.shape[:2] != (h, w) else other
+    margin = max(2, round(LIKENESS_MARGIN * w))
+    sx0, sy0, sx1, sy1 = max(0, x0 - margin), max(0, y0 - margin), min(w, x1 + margin), min(h, y1 + margin)
+    search = cv2.cvtColor(resized[sy0:sy1, sx0:sx1], cv2.COLOR_BGR2GRAY)
+    flat_template, flat_search = template.std() < FLAT_STD, search.std() < FLAT_STD
+    if flat_template or flat_search:
+        return 1.0 if flat_template and flat_search else 0.0
+    return float(cv2.matchTemplate(search, template, cv2.TM_CCOEFF_NORMED).max())
+
+
+def screen_thumbnail(rectified: NDArray[np.uint8]) -> NDArray[np.float32]:
+    """A tiny blurred grey version of a rectified screen: its overall look, without its small print."""
+    grey = cv2.cvtColor(rectified, cv2.COLOR_BGR2GRAY) if rectified.ndim == 3 else rectified
+    small = cv2.resize(grey, THUMBNAIL_SIZE, interpolation=cv2.INTER_AREA).astype(np.float32)
+    return np.asarray(cv2.GaussianBlur(small, (3, 3), 0), np.float32)
+
+
+def thumbnail_likeness(a: NDArray[np.float32], b: NDArray[np.float32]) -> float:
+    """Zero-mean normalised correlation of two screen thumbnails, in [-1, 1] (0 if one is uniform)."""
+    da, db = a - a.mean(), b - b.mean()
+    scale = float(np.sqrt(float((da * da).sum()) * float((db * db).sum())))
+    return float((da * db).sum()) / scale if scale > 0 else 0.0
+
+
 def texts_agree(texts_a: list[str], texts_b: list[str], threshold: float = 0.6) -> bool:
     """The two carry similar amounts of text, and most texts of the sparser have a close match on the
     other. Tolerant on purpose: a cutout hides some text on one device, and OCR of two photos misreads
@@ -142,6 +185,7 @@ class Eyes:
         self.app_label = app_label
         self.launcher: list[str] | None = None  # the launcher's texts, once learned (see learn_launcher)
         self.launcher_icon: ScreenPoint | None = None
+        self.launcher_thumbnail: NDArray[np.float32] | None = None
         # Screens seen so far: a look's fingerprint names the most similar one (or a new one), so the
         # same screen re-photographed, with a word misread here and there, keeps its name.
         self.screens = ScreenRegistry()
@@ -151,6 +195,7 @@ class Eyes:
         where the app's icon is on it."""
         self.launcher = _texts_below_status_bar(look.widgets)
         self.launcher_icon = app_icon
+        self.launcher_thumbnail = screen_thumbnail(look.rectified) if look.rectified is not None else None
 
     def look(self, frame: Frame) -> Look:
         start = time.perf_counter_ns()
@@ -159,6 +204,11 @@ class Eyes:
         if seen.rectified is None:
             return Look(frame, seen.detection, None, (), "", ScreenKind.UNKNOWN, "screen not found", elapsed)
         kind, evidence = classify_screen(seen.widgets, self.app_label, self.launcher)
+        if kind is ScreenKind.APP and self.launcher_thumbnail is not None:
+            # OCR may miss a launcher's few small labels; its wallpaper and layout are unmistakable
+            likeness = thumbnail_likeness(self.launcher_thumbnail, screen_thumbnail(seen.rectified))
+            if likeness >= LAUNCHER_LIKENESS:
+                kind, evidence = ScreenKind.LAUNCHER, f"looks like the learned launcher ({likeness:.2f})"
         name = f"screen-{self.screens.observe(seen.fingerprint)}" if seen.fingerprint is not None else ""
         return Look(
             frame,

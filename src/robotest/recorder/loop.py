@@ -11,7 +11,10 @@ One :class:`Recorder` drives one session. Each step:
    camera's view; the recorder photographs until the screen settles and perceives the result;
 5. with a reference device, the same operation in screen coordinates is performed there too, both
    responses are compared, and an operation that changes only the reference is a compatibility bug
-   candidate (the paper, section 3.5);
+   candidate (the paper, section 3.5). Beyond the paper: a widget only the reference shows (a cutout
+   hides it on the device under test) is probed with a click on both before the strategy goes on, a
+   reference that missed a touch is touched once more, and a reference left a screen ahead is pressed
+   back until both agree again;
 6. step results with the time of each phase, events, arm bytes and joint states go to the log.
 
 Nothing here reads a device: only photos and the arm's own state.
@@ -36,10 +39,10 @@ from robotest.camera.base import Frame
 from robotest.clock import NS_PER_MS, SimClock
 from robotest.errors import ArmError, ConfigError, PerceptionError, RecorderError
 from robotest.explore.base import Observation, Strategy
-from robotest.explore.operations import Decision, OperationKind
+from robotest.explore.operations import Decision, OperationKind, applicable_operations
 from robotest.geometry import DeskPoint, ScreenBox, ScreenPoint
 from robotest.perception.types import Widget, WidgetKind
-from robotest.recorder.eyes import Eyes, Look, ScreenKind, screens_agree
+from robotest.recorder.eyes import STATUS_BAND, Eyes, Look, ScreenKind, region_likeness, screens_agree
 from robotest.recorder.occlusion import CameraView
 from robotest.recorder.rig import Rig, Station
 from robotest.recorder.settle import SettleDetector, SettleParams, SharpnessGate, sharpness
@@ -51,6 +54,9 @@ RETREAT_CLEARANCE_MM = 12.0  # beyond the device body when the arm steps out of 
 RETREAT_HEIGHT_MM = 30.0  # above the glass while the photo is taken
 SCREEN_LOST = "screen_lost"  # a step outcome: a photo before or after the operation shows no screen
 MAX_RETAKES = 2  # photos retaken when one comes out blurred
+LIKENESS_SAME_WIDGET = 0.6  # region_likeness above which two devices show the same widget there
+RESYNC_AFTER = 2  # steps the mirrored devices may show different screens before the reference is resynced
+RESYNC_TRIES = 2  # back presses on the reference per time apart
 UNCHANGED_BEFORE_FROZEN = 6  # consecutive operations without any response before the app counts as frozen
 
 
@@ -64,6 +70,9 @@ class RecordParams:
     # clock seconds means what it means on hardware. A fixed model keeps a seed's session identical.
     think_ns: int = 300 * NS_PER_MS
     max_recoveries_per_step: int = 3
+    # Live mirroring: click once, on both devices, each widget only the reference shows (what a cutout or
+    # a frame may hide on the device under test) before the strategy goes on.
+    probe_reference_only: bool = True
 
     def __post_init__(self) -> None:
         if self.think_ns < 0:
@@ -159,6 +168,8 @@ class Recorder:
         self.progress = Progress()
         self._stop_requested = False
         self._last_changed: bool | None = None
+        self._probed: set[tuple[str, int, int]] = set()  # (screen, coarse x, coarse y) of probed widgets
+        self._apart_steps = 0  # consecutive steps the two devices showed different screens
         self._started_ns = rig.clock.now_ns()
 
     # ------------------------------------------------------------------ the session
@@ -198,15 +209,19 @@ class Recorder:
             for _ in range(self.params.max_recoveries_per_step):
                 if not self._recover_if_needed(step, state):
                     break
+        in_sync = self._mirror_in_sync(step)
         before = self._require_look(dut)
-        in_sync = REF not in self.states or screens_agree(before, self._require_look(self.states[REF]))
         guidance_start = time.perf_counter_ns()
         reference_only = self._reference_only_widgets(before) if in_sync else ()
-        decision = self.strategy.decide(self._observation(step, dut, before, reference_only))
+        decision = self._probe(before, reference_only)
+        strategy_name = msg.PROBE_STRATEGY
+        if decision is None:
+            decision = self.strategy.decide(self._observation(step, dut, before, reference_only))
+            strategy_name = self.strategy.name
         guidance_ns = time.perf_counter_ns() - guidance_start
         self._think()
         self.sink.operation(
-            self.rig.clock.now_ns(), step, decision, self.strategy.name, _appearance(before, decision)
+            self.rig.clock.now_ns(), step, decision, strategy_name, _appearance(before, decision)
         )
         if decision.strategy_state.get("target_missing"):
             target = decision.target.text if decision.target else ""
@@ -314,15 +329,50 @@ class Recorder:
             # Bring the reference back to the screen the device under test still shows.
             self._perform_recovery(step, REF, Decision(OperationKind.BACK, motions.NavigationLayout().back))
         else:
+            # The reference may have missed the touch (a response later than the window): once more there.
+            ref_before = ref_look
+            self._perform_recovery(step, REF, decision)
+            retried = self.states[REF].eyes.compare(ref_before, self._require_look(self.states[REF]))
             self._event(
                 now,
                 step,
                 "dut_only_response",
-                f"{decision.kind} changed the device under test but not the reference",
+                f"{decision.kind} changed the device under test but not the reference"
+                + (" (it did when repeated there)" if retried.changed else ", not even when repeated"),
                 operation=str(decision.kind),
                 x=decision.point.x,
                 y=decision.point.y,
+                reference_responded_to_repeat=retried.changed,
             )
+
+    def _mirror_in_sync(self, step: int) -> bool:
+        """Whether both devices show the same screen. After ``RESYNC_AFTER`` steps apart, the reference
+        is pressed back (once a step, ``RESYNC_TRIES`` times at most until they agree again): it is
+        usually a screen ahead, after an operation that only it, or it differently, responded to."""
+        if REF not in self.states:
+            return True
+        ref = self.states[REF]
+        agree = screens_agree(self._require_look(self.states[DUT]), self._require_look(ref))
+        if agree:
+            self._apart_steps = 0
+            return True
+        self._apart_steps += 1
+        tries = self._apart_steps - RESYNC_AFTER
+        if not 0 <= tries < RESYNC_TRIES:
+            return False
+        self._perform_recovery(step, REF, Decision(OperationKind.BACK, motions.NavigationLayout().back))
+        agree = screens_agree(self._require_look(self.states[DUT]), self._require_look(ref))
+        self._event(
+            self.rig.clock.now_ns(),
+            step,
+            "mirror_resync",
+            "pressed back on the reference, "
+            + ("now both show the same screen" if agree else "the screens still differ"),
+            agree=agree,
+        )
+        if agree:
+            self._apart_steps = 0
+        return agree
 
     # ------------------------------------------------------------------ special screens
 
@@ -616,7 +666,35 @@ class Recorder:
         if REF not in self.states:
             return ()
         ref_look = self._require_look(self.states[REF])
-        return tuple(w for w in ref_look.widgets if not any(_counterpart(w, d) for d in dut_look.widgets))
+        if ref_look.rectified is None or dut_look.rectified is None:
+            return ()
+        return tuple(
+            w
+            for w in ref_look.widgets
+            if not any(_counterpart(w, d) for d in dut_look.widgets)
+            # OCR may read one word differently on each device: only a place that looks different counts
+            and region_likeness(ref_look.rectified, dut_look.rectified, w.box) < LIKENESS_SAME_WIDGET
+        )
+
+    def _probe(self, dut_look: Look, reference_only: tuple[Widget, ...]) -> Decision | None:
+        """A click on the first reference-only widget not yet probed on this screen, if any.
+
+        The paper's operations come from what the device under test shows, so a widget its cutout hides
+        entirely is reached only by chance; the reference shows where it is. Each widget is probed once
+        per screen, and never in the status bar (the system's, not the app's)."""
+        if not self.params.probe_reference_only or self.strategy.arm_kind == "none":
+            return None
+        for widget in reference_only:
+            centre = widget.box.center
+            if centre.y <= STATUS_BAND or not applicable_operations(widget.kind):
+                continue
+            key = (dut_look.fingerprint, round(centre.x * 20), round(centre.y * 40))
+            if key in self._probed:
+                continue
+            self._probed.add(key)
+            state = {"probe": "reference_only", "target_kind": str(widget.kind)}
+            return Decision(OperationKind.CLICK, centre, None, widget, strategy_state=state)
+        return None
 
     def _observation(
         self, step: int, state: _StationState, look: Look, extra: tuple[Widget, ...] = ()

@@ -38,6 +38,9 @@ ARM_DIRECTIONS = frozenset({"tx", "rx"})
 # Operation.strategy of the recorder's own recovery taps (closing a crash dialog, relaunching the app):
 # any number of them may share a step with that step's one exploring operation.
 RECOVERY_STRATEGY = "recovery"
+# Operation.strategy of a step the recorder spends probing, on both devices, a widget that only the
+# reference device shows (live mirroring): the step's one exploring operation, instead of the strategy's.
+PROBE_STRATEGY = "compat-probe"
 
 RosTypes = Mapping[str, Any]  # type name -> rosbags message class
 

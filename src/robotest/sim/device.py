@@ -540,6 +540,7 @@ class SimDevice:
         lay = self.app.layout
         w, _ = self.profile.resolution_px
         views: list[View] = []
+        app_bar: Box | None = None
         if screen.modal:
             boxes = [self._scale(wd.box) for wd in screen.widgets]
             pad = round(32 * lay.unit * self._sx)
@@ -556,7 +557,7 @@ class SimDevice:
             title = self._engine.fill(screen.title, state)
             views.append(View(f"{screen.id}.title", "dialog_title", title, title_box))
         elif screen.title:
-            bar = self._scale((0, lay.status_bar, lay.size[0], lay.content_top))
+            bar = app_bar = self._scale((0, lay.status_bar, lay.size[0], lay.content_top))
             views.append(View("appbar", "app_bar", "", bar, truth=False))
             pad = round(24 * lay.unit * self._sx)
             tx = bar[0] + pad
@@ -635,7 +636,9 @@ class SimDevice:
                 )
             else:
                 icon = wd.icon or (wd.kind if wd.kind in ("icon", "image") else "")
-                views.append(View(wd.id, wd.kind, text, box, wd.operable, icon=icon))
+                # An icon placed in the app bar is inked like the bar's own icons, not in the bar's colour.
+                kind = "appbar_icon" if wd.kind == "icon" and _inside(box, app_bar) else wd.kind
+                views.append(View(wd.id, kind, text, box, wd.operable, icon=icon))
         return views
 
     def _list_views(self, state: AppState, wd: Widget, box: Box) -> list[View]:
@@ -770,3 +773,7 @@ def _inert(v: View) -> View:
 
 def _intersect(a: Box, b: Box) -> Box:
     return (max(a[0], b[0]), max(a[1], b[1]), min(a[2], b[2]), min(a[3], b[3]))
+
+
+def _inside(box: Box, outer: Box | None) -> bool:
+    return outer is not None and _intersect(box, outer) == box

@@ -103,13 +103,20 @@ class PanelFrame:
 
     def desk_to_panel(self, x_mm: float, y_mm: float) -> tuple[float, float]:
         """The panel pixel straight below/above the desk point (x, y) (a vertical stylus)."""
-        a = np.array([[self.axis_u[0], self.axis_v[0]], [self.axis_u[1], self.axis_v[1]]])
-        u, v = np.linalg.solve(a, np.array([x_mm - self.origin[0], y_mm - self.origin[1]]))
-        return float(u), float(v)
+        # Cramer's rule on the 2x2 system: called for every stylus sample, where np.linalg.solve's
+        # overhead dominated the simulated arm's time.
+        ux, uy = float(self.axis_u[0]), float(self.axis_u[1])
+        vx, vy = float(self.axis_v[0]), float(self.axis_v[1])
+        dx, dy = x_mm - float(self.origin[0]), y_mm - float(self.origin[1])
+        det = ux * vy - vx * uy
+        return (dx * vy - vx * dy) / det, (ux * dy - dx * uy) / det
 
     def glass_z_at(self, x_mm: float, y_mm: float) -> float:
-        u, v = self.desk_to_panel(x_mm, y_mm)
-        return float(self.origin[2] + u * self.axis_u[2] + v * self.axis_v[2])
+        return self.glass_z_at_panel(*self.desk_to_panel(x_mm, y_mm))
+
+    def glass_z_at_panel(self, u: float, v: float) -> float:
+        """The glass height over panel pixel (u, v) (off the panel: its plane extended)."""
+        return float(self.origin[2]) + u * float(self.axis_u[2]) + v * float(self.axis_v[2])
 
     def contains_px(self, x_px: float, y_px: float) -> bool:
         w, h = self.geometry.resolution_px

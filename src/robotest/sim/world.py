@@ -286,7 +286,7 @@ class SimWorld:
         """One stylus-tip sample from the arm: press, drag or lift on whichever device is under it."""
         for role, frame in self._frames.items():
             x_px, y_px = frame.desk_to_panel(tip.x, tip.y)
-            on_glass = tip.z <= frame.glass_z_at(tip.x, tip.y) + self._tolerance
+            on_glass = tip.z <= frame.glass_z_at_panel(x_px, y_px) + self._tolerance
             pressing = on_glass and frame.contains_px(x_px, y_px)
             last = self._pressed[role]
             if pressing:

@@ -1,0 +1,65 @@
+"""Cross-device likeness of a screen region: the evidence that a widget is hidden on one device."""
+
+import cv2
+import numpy as np
+from numpy.typing import NDArray
+
+from robotest.geometry import ScreenBox
+from robotest.recorder.eyes import region_likeness, screen_thumbnail, thumbnail_likeness
+
+ICON = ScreenBox(0.44, 0.035, 0.56, 0.064)
+
+
+def app_bar(rng: np.random.Generator, shift_px: int = 0, gain: float = 1.0) -> NDArray[np.uint8]:
+    """A rectified phone screen with a white magnifier icon on a blue bar, photographed with noise."""
+    screen = np.full((960, 441, 3), 245, np.uint8)
+    screen[30:92] = (180, 80, 60)
+    cx, cy = 221 + shift_px, 47 + shift_px
+    cv2.circle(screen, (cx - 3, cy - 3), 8, (255, 255, 255), 3, cv2.LINE_AA)
+    cv2.line(screen, (cx + 3, cy + 3), (cx + 10, cy + 10), (255, 255, 255), 3, cv2.LINE_AA)
+    noisy = screen.astype(np.float64) * gain + rng.normal(0, 3, screen.shape)
+    return np.clip(noisy, 0, 255).astype(np.uint8)
+
+
+def test_the_same_widget_on_two_photos_is_alike_despite_offset_and_exposure() -> None:
+    rng = np.random.default_rng(0)
+    assert region_likeness(app_bar(rng), app_bar(rng, shift_px=3, gain=0.8), ICON) > 0.8
+
+
+def test_a_widget_under_a_cutout_is_not_alike() -> None:
+    rng = np.random.default_rng(1)
+    notched = app_bar(rng)
+    cv2.rectangle(notched, (130, 0), (310, 66), (8, 8, 8), -1)  # the notch: no light where the icon is
+    assert region_likeness(app_bar(rng), notched, ICON) < 0.3
+
+
+def test_a_widget_replaced_by_another_is_not_alike() -> None:
+    rng = np.random.default_rng(2)
+    other = app_bar(rng)
+    other[30:92, 190:260] = (180, 80, 60)
+    cv2.rectangle(other, (205, 38), (237, 56), (255, 255, 255), 2)
+    assert region_likeness(app_bar(rng), other, ICON) < 0.6
+
+
+def test_screens_of_different_resolution_are_compared_in_the_reference_grid() -> None:
+    rng = np.random.default_rng(3)
+    small = np.asarray(cv2.resize(app_bar(rng), (400, 871), interpolation=cv2.INTER_AREA), np.uint8)
+    assert region_likeness(app_bar(rng), small, ICON) > 0.7
+
+
+def launcher(rng: np.random.Generator, minute: int) -> NDArray[np.uint8]:
+    """A launcher: a blue gradient wallpaper, a large clock and one labelled icon."""
+    ramp = np.linspace(0, 1, 960)[:, None, None]
+    screen = (np.array([200.0, 90, 50]) * (1 - ramp) + np.array([140.0, 60, 90]) * ramp).repeat(441, 1)
+    image = np.clip(screen + rng.normal(0, 3, screen.shape), 0, 255).astype(np.uint8)
+    cv2.putText(image, f"10:{minute:02d}", (40, 200), cv2.FONT_HERSHEY_SIMPLEX, 2.2, (255, 255, 255), 4)
+    cv2.rectangle(image, (190, 520), (250, 580), (230, 120, 90), -1)
+    return image
+
+
+def test_a_launcher_is_like_its_learned_photo_whatever_the_clock_says() -> None:
+    rng = np.random.default_rng(4)
+    learned = screen_thumbnail(launcher(rng, 11))
+    assert thumbnail_likeness(learned, screen_thumbnail(launcher(rng, 58))) > 0.95
+    assert thumbnail_likeness(learned, screen_thumbnail(app_bar(rng))) < 0.5
+    assert thumbnail_likeness(learned, screen_thumbnail(np.zeros((960, 441, 3), np.uint8))) == 0.0
