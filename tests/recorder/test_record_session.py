@@ -4,12 +4,15 @@ from pathlib import Path
 
 import pytest
 
-from robotest.recorder.loop import Budget, RecordParams
+from robotest.recorder.loop import Budget, RecordParams, RecordSummary
 from robotest.recorder.record import RecordConfig, record
 from robotest.schema import SessionReader, check, topics
 from robotest.schema import messages as msg
 
 STEPS = 4
+
+
+SUMMARIES: dict[Path, RecordSummary] = {}
 
 
 def session(tmp_path: Path, name: str, **overrides: object) -> Path:
@@ -25,6 +28,7 @@ def session(tmp_path: Path, name: str, **overrides: object) -> Path:
     config = RecordConfig(**settings)  # type: ignore[arg-type]
     summary = record(config)
     assert summary.steps == config.budget.steps
+    SUMMARIES[config.output] = summary
     return config.output
 
 
@@ -67,6 +71,11 @@ def test_a_session_log_passes_check_and_holds_every_kind_of_record(first: Path) 
     assert all(s.arm_ns > 0 and s.photo_ns > 0 for s in steps if s.outcome != "refused")
 
 
+def test_a_single_device_is_charged_all_the_arm_travel(first: Path) -> None:
+    summary = SUMMARIES[first]
+    assert summary.travel_mm == pytest.approx(summary.arm_travel_mm) and summary.travel_mm > 0
+
+
 def test_the_same_seed_gives_the_same_session(first: Path, tmp_path: Path) -> None:
     again = session(tmp_path, "again.mcap")
     assert decisions(again) == decisions(first)
@@ -85,8 +94,9 @@ def test_a_reference_device_mirrors_every_operation_and_probes_what_the_notch_hi
         tmp_path, "mirror.mcap", app="shopping", seed=1, reference="phone-regular", budget=Budget(steps=2)
     )
     with SessionReader(path) as reader:
-        dut = [s.step for s in reader.records(topics.step("dut"), msg.StepResult)]
-        ref = [s.step for s in reader.records(topics.step("ref"), msg.StepResult)]
+        dut_steps = list(reader.records(topics.step("dut"), msg.StepResult))
+        ref_steps = list(reader.records(topics.step("ref"), msg.StepResult))
+        dut, ref = [s.step for s in dut_steps], [s.step for s in ref_steps]
         probes = [
             o for o in reader.records(topics.OPERATION, msg.Operation) if o.strategy == msg.PROBE_STRATEGY
         ]
@@ -98,6 +108,10 @@ def test_a_reference_device_mirrors_every_operation_and_probes_what_the_notch_hi
             if w.id == "search"  # truth, for the test's judgement only
         )
     assert dut == ref == [1, 2]
+    # Each device is charged its own exploration; the swings between the two are the arm's alone.
+    summary = SUMMARIES[path]
+    assert summary.travel_mm == dut_steps[-1].travel_mm > 0
+    assert summary.arm_travel_mm > dut_steps[-1].travel_mm + ref_steps[-1].travel_mm
     # The search icon sits wholly under phone-notch's notch: only the reference shows it, so it is probed,
     # and the probe changes the reference alone.
     x0, y0, x1, y1 = hidden.box_px

@@ -109,7 +109,9 @@ def record_command(
     console.print(
         f"[bold]{state}[/]: {summary.steps} steps, {summary.screens} screens, "
         f"{summary.crashes} crashes, {summary.compat_candidates} compatibility candidates, "
-        f"travel {summary.travel_mm:.0f} mm, {summary.clock_s:.0f} s of clock in {summary.wall_s:.0f} s wall"
+        f"travel {summary.travel_mm:.0f} mm on the device under test "
+        f"({summary.arm_travel_mm:.0f} mm in all), "
+        f"{summary.clock_s:.0f} s of clock in {summary.wall_s:.0f} s wall"
     )
     console.print(f"log: {summary.path}")
     console.print(

@@ -34,7 +34,7 @@ from types import FrameType
 
 from robotest.arm import motion as motions
 from robotest.arm.motion import Motion, MotionParams, Waypoint
-from robotest.arm.safety import execute
+from robotest.arm.safety import check, execute
 from robotest.camera.base import Frame
 from robotest.clock import NS_PER_MS, SimClock
 from robotest.errors import ArmError, ConfigError, PerceptionError, RecorderError
@@ -103,7 +103,8 @@ class Progress:
     screens: set[str] = field(default_factory=set)
     crashes: int = 0
     compat_candidates: int = 0
-    travel_mm: float = 0.0
+    travel_mm: float = 0.0  # the device under test's exploration (see Recorder._act)
+    arm_travel_mm: float = 0.0  # everything the stylus moved, swings between devices included
     events: int = 0
     elapsed_ns: int = 0
     interrupted: bool = False
@@ -117,6 +118,7 @@ class RecordSummary:
     crashes: int
     compat_candidates: int
     travel_mm: float
+    arm_travel_mm: float
     events: int
     clock_s: float
     wall_s: float
@@ -132,6 +134,7 @@ class _StationState:
     unchanged_streak: int = 0
     view: CameraView | None = None  # the camera's pose in the arm's frame, once the screen was seen
     sharpness: SharpnessGate = field(default_factory=SharpnessGate)
+    rest: DeskPoint | None = None  # where the arm was when it last left this device
 
 
 @dataclass(frozen=True)
@@ -170,6 +173,7 @@ class Recorder:
         self._last_changed: bool | None = None
         self._probed: set[tuple[str, int, int]] = set()  # (screen, coarse x, coarse y) of probed widgets
         self._apart_steps = 0  # consecutive steps the two devices showed different screens
+        self._arm_station: str | None = None  # the device the arm last operated on
         self._started_ns = rig.clock.now_ns()
 
     # ------------------------------------------------------------------ the session
@@ -473,16 +477,37 @@ class Recorder:
         if self.strategy.arm_kind == "none" and decision.strategy_state.get("recovery") is None:
             return self._inject(state, decision)
         start_ns = self.rig.clock.now_ns()
+        role = state.station.role
         path = 0.0
         try:
-            for motion in self._motions(state, decision, step):
-                path += self._execute(motion)
-            path += self._retreat(state)
+            for index, motion in enumerate(self._motions(state, decision, step)):
+                remaining: Motion | None = motion
+                if index == 0 and self._arm_station not in (None, role) and state.rest is not None:
+                    # Mirroring: the swing over from the other device is the rig's, not this device's
+                    # exploration; the device is charged the straight move from where the arm left it.
+                    self._check_whole(motion)  # refused as a whole before the arm moves at all
+                    arrival, remaining = _split_arrival(motion)
+                    self.progress.arm_travel_mm += self._execute(arrival)
+                    path += state.rest.distance_to(arrival.waypoints[0].point)
+                if remaining is not None:
+                    moved = self._execute(remaining)
+                    self.progress.arm_travel_mm += moved
+                    path += moved
+                self._arm_station = role
+            retreat = self._retreat(state)
+            self.progress.arm_travel_mm += retreat
+            path += retreat
         except ArmError as err:  # includes SafetyError: refused before moving
-            self._event(self.rig.clock.now_ns(), step, "operation_refused", str(err), role=state.station.role)
+            self._event(self.rig.clock.now_ns(), step, "operation_refused", str(err), role=role)
             return _ActResult(self.rig.clock.now_ns() - start_ns, path, "refused")
         state.travel_mm += path
+        state.rest = self.rig.arm.position()
         return _ActResult(self.rig.clock.now_ns() - start_ns, path, "")
+
+    def _check_whole(self, motion: Motion) -> None:
+        if self.rig.envelope is not None:
+            start, envelope = self.rig.arm.position(), self.rig.envelope
+            check(envelope, _with_transit(start, motion, envelope.radius_range_mm[0]), start)
 
     def _execute(self, motion: Motion) -> float:
         if self.rig.envelope is not None:
@@ -770,6 +795,12 @@ def _with_transit(start: DeskPoint, motion: Motion, min_radius_mm: float) -> Mot
     return Motion(motion.operation, (*arc, *motion.waypoints))
 
 
+def _split_arrival(motion: Motion) -> tuple[Motion, Motion | None]:
+    """The move to a motion's first waypoint, and the rest of the motion from there (if any)."""
+    first, *rest = motion.waypoints
+    return Motion(motion.operation, (first,)), Motion(motion.operation, tuple(rest)) if rest else None
+
+
 def _segment_distance_to_base(a: DeskPoint, b: DeskPoint) -> float:
     """Distance in the desk plane from the arm's yaw axis (the origin) to the segment a-b."""
     dx, dy = b.x - a.x, b.y - a.y
@@ -871,6 +902,7 @@ def summary_of(progress: Progress, path: Path, wall_s: float) -> RecordSummary:
         progress.crashes,
         progress.compat_candidates,
         progress.travel_mm,
+        progress.arm_travel_mm,
         progress.events,
         progress.elapsed_ns / 1e9,
         wall_s,
