@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import concurrent.futures
 from collections import Counter
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -142,15 +142,23 @@ def find_sessions(directory: Path, skip: Path | None = None) -> list[Path]:
     return found
 
 
-def _analyze_safely(path: Path, report_dir: Path, config: AnalyzeConfig) -> SessionSummary:
+def analyze_session_safely(path: Path, report_dir: Path, config: AnalyzeConfig) -> SessionSummary:
     try:
         return analyze_session(path, report_dir, config)
     except RobotestError as err:  # one bad log must not sink the dataset; the index names it
         return SessionSummary(path, None, error=str(err))
 
 
-def analyze_dataset(directory: Path, report_dir: Path, config: AnalyzeConfig) -> list[SessionSummary]:
-    """Analyze every session of ``directory`` in ``config.workers`` processes; write an index page."""
+# An alternative executor for a dataset (e.g. Ray): (session, report dir) pairs -> their summaries, in
+# order, each computed by `analyze_session_safely`.
+SessionRunner = Callable[[Sequence[tuple[Path, Path]], AnalyzeConfig], list[SessionSummary]]
+
+
+def analyze_dataset(
+    directory: Path, report_dir: Path, config: AnalyzeConfig, runner: SessionRunner | None = None
+) -> list[SessionSummary]:
+    """Analyze every session of ``directory`` in ``config.workers`` processes (or with ``runner``);
+    write an index page."""
     from robotest.analyzer.report import write_index
 
     sessions = find_sessions(directory, report_dir)
@@ -158,22 +166,27 @@ def analyze_dataset(directory: Path, report_dir: Path, config: AnalyzeConfig) ->
         raise AnalyzerError(f"{directory}: no *.mcap session logs in this directory or below it")
     _make_dir(report_dir)
     targets = [report_dir / _report_name(path.relative_to(directory)) for path in sessions]
-    if config.workers == 1 or len(sessions) == 1:
-        summaries = [_analyze_safely(p, t, config) for p, t in zip(sessions, targets, strict=True)]
+    if runner is not None:
+        summaries = runner(list(zip(sessions, targets, strict=True)), config)
+    elif config.workers == 1 or len(sessions) == 1:
+        summaries = [analyze_session_safely(p, t, config) for p, t in zip(sessions, targets, strict=True)]
     else:
         with concurrent.futures.ProcessPoolExecutor(max_workers=min(config.workers, len(sessions))) as pool:
             futures = [
-                pool.submit(_analyze_safely, p, t, config) for p, t in zip(sessions, targets, strict=True)
+                pool.submit(analyze_session_safely, p, t, config)
+                for p, t in zip(sessions, targets, strict=True)
             ]
             summaries = [f.result() for f in futures]
     write_index(summaries, directory, report_dir)
     return summaries
 
 
-def analyze_target(target: Path, report_dir: Path, config: AnalyzeConfig) -> list[SessionSummary]:
+def analyze_target(
+    target: Path, report_dir: Path, config: AnalyzeConfig, runner: SessionRunner | None = None
+) -> list[SessionSummary]:
     """A session file or a dataset directory."""
     if target.is_dir():
-        return analyze_dataset(target, report_dir, config)
+        return analyze_dataset(target, report_dir, config, runner)
     if not target.exists():
         raise AnalyzerError(f"{target}: no such session log or dataset directory")
     return [analyze_session(target, report_dir, config)]

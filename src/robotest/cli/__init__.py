@@ -68,6 +68,11 @@ def _mount() -> None:
     from robotest.cli.demo import demo_command
 
     app.command("demo")(demo_command)
+    from robotest.cli import datasets
+    from robotest.cli.eval import eval_command
+
+    app.add_typer(datasets.app, name="datasets")
+    app.command("eval")(eval_command)
 
 
 _mount()

@@ -36,6 +36,9 @@ def analyze_command(
         [], "--param", help="A perception parameter for --reperceive, section.field=value (repeatable)."
     ),
     workers: int = typer.Option(2, "--workers", help="Processes for a dataset directory."),
+    ray: str | None = typer.Option(
+        None, "--ray", help="Analyze a dataset as Ray tasks on the cluster at this address (ray extra)."
+    ),
 ) -> None:
     """Analyze sessions: steps, screens, travel, phase times, crash and compatibility bugs, coverage."""
     kinds = parse_fail_on(fail_on)
@@ -43,7 +46,15 @@ def analyze_command(
     report_dir = (
         report if report is not None else target.with_name(target.name.removesuffix(".mcap") + ".report")
     )
-    summaries = analyze_target(target, report_dir, config)
+    runner = None
+    if ray is not None:
+        from robotest.datasets.ray_runner import ray_runner
+
+        if not target.is_dir():
+            raise ConfigError(f"--ray analyzes a dataset directory; {target} is not one (drop --ray)")
+
+        runner = ray_runner(ray)
+    summaries = analyze_target(target, report_dir, config, runner)
     failed = False
     for s in summaries:
         if s.error:
