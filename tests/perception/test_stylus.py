@@ -57,6 +57,42 @@ def test_tip_of_a_drawn_pen_to_a_fraction_of_a_pixel(
     assert found.radius_px == pytest.approx(10.0, abs=2.0)  # the pen's half width: its width was removed
 
 
+def _split_ground(tip: tuple[float, float], angle_rad: float) -> Image:
+    """A background with a boundary through ``tip``: a white screen on one side, a blue UI bar on the
+    other (the pen's cap straddles both)."""
+    ys, xs = np.mgrid[0:360, 0:480]
+    light = (xs - tip[0]) * math.cos(angle_rad) + (ys - tip[1]) * math.sin(angle_rad) > 0
+    ground = np.empty((360, 480, 3), np.uint8)
+    ground[light], ground[~light] = (235, 238, 240), (150, 90, 20)
+    return ground
+
+
+@pytest.mark.parametrize("turn", [1, 2, 3, 4, 5, 10])
+def test_the_tip_does_not_move_with_the_ground_under_it(turn: int) -> None:
+    """Where the pen is lighter than one side of the ground and darker than the other, the edge is
+    where half of each pixel is pen, not where the difference from the ground is half its median."""
+    tip = (240.3 + turn * 0.37 % 1, 180.6 - turn * 0.23 % 1)
+    axis = math.radians(30 * turn)
+    toward = (tip[0] - 70 * math.cos(axis), tip[1] - 70 * math.sin(axis))
+    ground = _split_ground(tip, axis + math.radians(60 + 20 * (turn % 3)))
+    photo = ground.copy()
+
+    def fixed(p: tuple[float, float], dx: int = 0) -> tuple[int, int]:  # 1/16 px, OpenCV's shift 4
+        return (round(p[0] * 16) + dx, round(p[1] * 16) + dx)
+
+    beyond = (toward[0] + 3.0 * (toward[0] - tip[0]), toward[1] + 3.0 * (toward[1] - tip[1]))
+    cv2.line(photo, fixed(toward), fixed(beyond), (50, 48, 46), 40, cv2.LINE_AA, 4)
+    cv2.line(photo, fixed(toward), fixed(tip), (150, 150, 155), 22, cv2.LINE_AA, 4)
+    # The highlight a round pen shows toward the light, as the simulated arm draws it.
+    off = -round(22 * 0.2 * 16)
+    cv2.line(photo, fixed(toward, off), fixed(tip, off), (205, 205, 210), 5, cv2.LINE_AA, 4)
+    blurred = np.asarray(cv2.GaussianBlur(photo, (0, 0), 0.8), dtype=np.uint8)
+    background = np.asarray(cv2.GaussianBlur(ground, (0, 0), 0.8), dtype=np.uint8)
+    found = find_tip(blurred, background, TipHints(radius_px=(6.0, 16.0)))
+    assert found is not None
+    assert math.dist(found.tip_px, tip) < 0.15  # measured 0.02-0.05 px (0.3-0.5 px before unmixing)
+
+
 def test_no_arm_in_view_is_none() -> None:
     background = _desk(1)
     assert find_tip(_desk(2), background) is None

@@ -14,11 +14,14 @@ import pytest
 from robotest.arm import motion as motions
 from robotest.arm.kinematics import JointAngles, forward
 from robotest.arm.safety import DeviceSurface, SafetyEnvelope, execute
+from robotest.arm.screen_map import ScreenToDesk
 from robotest.errors import CalibrationError
 from robotest.geometry import DeskPoint, ScreenPoint
 from robotest.recorder.armcal import ArmCalibration, ArmCalibrationParams, calibrate_arm, fit_screen_map
-from robotest.recorder.sim_rig import SimRigRequest, calibrate_sim_camera, open_sim_rig
+from robotest.recorder.sim_rig import SimRigRequest, calibrate_sim_arm, calibrate_sim_camera, open_sim_rig
 from robotest.sim.rig import SimRig, SimRigConfig, build_sim_rig
+
+SCREEN_MM = (64.0, 139.0)  # phone-regular's active area, from its profile
 
 
 @dataclass
@@ -33,11 +36,39 @@ def calibrated() -> Calibrated:
     sim = build_sim_rig(SimRigConfig(app="notes", dut="phone-regular", seed=11))
     glass = 8.0  # phone-regular's body thickness, from its profile
     result = calibrate_arm(
-        sim.arm, sim.cameras["dut"], calibrate_sim_camera(sim, "dut"), glass, SafetyEnvelope()
+        sim.arm, sim.cameras["dut"], calibrate_sim_camera(sim, "dut"), glass, SafetyEnvelope(),
+        screen_size_mm=SCREEN_MM,
     )
     samples = sim.arm.telemetry.drain_joint_samples()
     lowest = min(forward(sim.config.arm, JointAngles.from_tuple(s.positions)).z for s in samples)
     return Calibrated(sim, result, lowest)
+
+
+def _worst_miss_mm(mapping: ScreenToDesk, sim: SimRig) -> float:
+    """The worst horizontal miss over a grid of taps on the screen, judged by the simulator's truth."""
+    frame = sim.truth.station("dut").panel_frame
+    width_px, height_px = frame.geometry.resolution_px
+    worst = 0.0
+    for u in np.linspace(0.0, 1.0, 9):
+        for v in np.linspace(0.0, 1.0, 9):
+            pressed = mapping.to_desk(ScreenPoint(u, v))
+            true = frame.panel_to_desk(u * width_px, v * height_px)
+            worst = max(worst, math.hypot(pressed.x - true.x, pressed.y - true.y))
+    return worst
+
+
+def test_the_predicted_miss_bounds_the_real_one_with_or_without_the_screen_size(
+    calibrated: Calibrated,
+) -> None:
+    """What a fit predicts for its worst tap (the refusal rule's measure) is not optimistic."""
+    points, params = list(calibrated.result.points), ArmCalibrationParams(max_predicted_error_mm=5.0)
+    for size in (SCREEN_MM, None):
+        fit = fit_screen_map(points, params, 8.0, size)
+        miss = _worst_miss_mm(fit.screen_map, calibrated.sim)
+        predicted = params.error_sigmas * fit.corner_sigma_mm
+        print(f"worst miss {miss:.3f} mm, predicted {predicted:.3f} mm, screen size {size}")
+        assert miss < 0.5
+        assert miss <= predicted
 
 
 def test_taps_land_within_half_a_millimetre_of_the_target(calibrated: Calibrated) -> None:
@@ -60,10 +91,20 @@ def test_taps_land_within_half_a_millimetre_of_the_target(calibrated: Calibrated
     assert min(depths) > 0.0 and max(depths) < 1.5
 
 
+def test_the_map_is_the_right_way_up_for_a_landscape_hmi() -> None:
+    """The screen's up comes from OCR, as in the recorder's perception: without it this HMI's quad is
+    taken upside down, and every tap lands turned about the screen's centre (167 mm off)."""
+    with build_sim_rig(SimRigConfig(app="hmi", dut="hmi-7in", seed=1)) as sim:
+        result = calibrate_sim_arm(sim, "dut", calibrate_sim_camera(sim, "dut"), SafetyEnvelope())
+        assert _worst_miss_mm(result.screen_map, sim) < 0.5
+
+
 def test_the_fit_reports_what_it_measured(calibrated: Calibrated) -> None:
     result = calibrated.result
     truth = calibrated.sim.truth.station("dut")
-    assert result.residual_mm < 0.25 and result.corner_sigma_mm < 0.25
+    params = ArmCalibrationParams()
+    assert result.residual_mm < params.max_rms_mm
+    assert params.error_sigmas * result.corner_sigma_mm <= params.max_predicted_error_mm
     assert len(result.points) >= ArmCalibrationParams().min_points
     assert result.screen_map.scale_mm == pytest.approx((64.0, 139.0), abs=1.0)  # phone-regular's screen
     assert math.dist(result.camera_position_mm, truth.camera_pose.position) < 10.0

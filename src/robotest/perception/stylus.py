@@ -6,8 +6,11 @@ tip cannot be told apart. The arm is the largest region that differs from the ba
 chain of links hanging from where it enters the picture (or from its thickest part, the base, if
 it is all in view), so the stylus end is the point of that region farthest from its root along
 the region itself. A pen ends in a round cap as wide as the pen; the tip is the centre of that cap,
-so a circle is fitted to the cap's outline (located to sub-pixel accuracy on the difference image)
-and its centre, not the outline's extreme point, is returned: that removes the pen's width.
+so a circle is fitted to the cap's outline and its centre, not the outline's extreme point, is
+returned: that removes the pen's width. The outline is located to sub-pixel accuracy where half of
+each pixel is pen: the photo is unmixed, pixel by pixel, into the pen's colour and the background's
+(the background photo shows what lies under the pen), so the edge does not move with the contrast
+of whatever the pen passes over (a white screen, a black bezel, a grey desk, a boundary between).
 
 A result is refused (None) when the cap does not look like a pen end: the fitted radius outside the
 expected range (the end seen is a wider link hiding the pen), a poor circle fit, too short an arc,
@@ -137,7 +140,8 @@ def find_tip(photo: object, background: object, hints: TipHints | None = None) -
     arm = _region_at(diff > level, (end[0] - x0, end[1] - y0))
     if arm is None:
         return None
-    fit = _fit_cap(diff, arm, (end[0] - x0, end[1] - y0), level, r_max)
+    window = (image[y0:y1, x0:x1], empty[y0:y1, x0:x1])
+    fit = _fit_cap(arm, window, (end[0] - x0, end[1] - y0), r_max, hints.min_contrast)
     if fit is None:
         return None
     (cx, cy), radius, rms, arc = fit
@@ -250,10 +254,15 @@ def _arc_span_deg(points: NDArray[np.float64], centre: tuple[float, float]) -> t
 
 
 def _fit_cap(
-    diff: FloatImage, arm: NDArray[np.uint8], end: tuple[float, float], level: float, r_max: float
+    arm: NDArray[np.uint8],
+    window: tuple[BgrImage, BgrImage],
+    end: tuple[float, float],
+    r_max: float,
+    min_contrast: float,
 ) -> tuple[tuple[float, float], float, float, float] | None:
     """Fit the pen's round end near ``end``: outline points along the region's contour, growing the
-    arc while it stays circular, then the same arc re-located on the difference image."""
+    arc while it stays circular, then the same arc re-located on the pen's coverage of each pixel
+    (``window``: the photo and the background around the end)."""
     half = math.ceil(3.0 * r_max) + 4
     h, w = arm.shape
     ex, ey = end
@@ -293,7 +302,10 @@ def _fit_cap(
     axis = _pen_axis_deg(arm, centre, radius)
     if axis is None:
         return None
-    refined = _subpixel_outline(diff, centre, radius, axis, level)
+    coverage = _pen_coverage(window[0], window[1], centre, radius, min_contrast)
+    if coverage is None:
+        return None
+    refined = _subpixel_outline(coverage, centre, radius, axis)
     if refined is None:
         return None
     return _robust_circle(refined)
@@ -337,49 +349,67 @@ def _robust_circle(points: NDArray[np.float64]) -> tuple[tuple[float, float], fl
     return centre, radius, rms, span
 
 
+def _pen_coverage(
+    photo: BgrImage, background: BgrImage, centre: tuple[float, float], radius: float, min_contrast: float
+) -> FloatImage | None:
+    """Per pixel, the fraction of it the pen covers: the photo is ``a * pen + (1 - a) * background``
+    in colour, solved for ``a`` by least squares over the channels. NaN where the background is too
+    close to the pen's colour to tell them apart.
+
+    The pen's colour is the largest group of similar colours inside the cap: a highlight along the
+    pen (a round pen reflects the light) is a minority, and would otherwise tint the estimate and
+    move the edge by how much the background differs from it."""
+    image = cv2.GaussianBlur(photo, (3, 3), 0).astype(np.float32)
+    ground = cv2.GaussianBlur(background, (3, 3), 0).astype(np.float32)
+    h, w = image.shape[:2]
+    ys, xs = np.mgrid[0:h, 0:w]
+    inside = np.hypot(xs - centre[0], ys - centre[1]) <= 0.75 * radius
+    if inside.sum() < 5:
+        return None
+    colours = image[inside]
+    pen = np.median(colours, axis=0)
+    for _ in range(3):
+        distance = np.linalg.norm(colours - pen, axis=1)
+        pen = np.median(colours[distance <= max(6.0, float(np.median(distance)))], axis=0)
+    contrast = pen[None, None, :] - ground
+    power = np.sum(contrast * contrast, axis=2)
+    coverage = np.sum((image - ground) * contrast, axis=2) / np.maximum(power, 1e-6)
+    coverage[power < min_contrast**2] = np.nan
+    return np.asarray(coverage, dtype=np.float32)
+
+
 def _subpixel_outline(
-    diff: FloatImage, centre: tuple[float, float], radius: float, axis_deg: float, level: float
+    coverage: FloatImage, centre: tuple[float, float], radius: float, axis_deg: float
 ) -> NDArray[np.float64] | None:
-    """The cap's outline over the front of the pen (within ±70° of its axis, where the
-    outline is a pure arc, away from the straight sides): along each ray from ``centre``, where the
-    difference image falls half-way from the pen's level to the background's (bilinear samples every
-    0.1 px), so the fit is neither limited to whole pixels nor biased by uneven contrast."""
+    """The cap's outline over the front of the pen (within ±70° of its axis, where the outline is a
+    pure arc, away from the straight sides): along each ray from ``centre``, the outermost point
+    where half the pixel is pen (bilinear samples of the coverage every 0.1 px). A ray counts only
+    where the edge is clean: pen just inside, background just outside, and the background's colour
+    distinct from the pen's around the crossing (another link continuing the region, or a patch of
+    pen-coloured ground, is not the cap's edge)."""
     angles = np.radians(axis_deg + np.linspace(-_FRONT_DEG, _FRONT_DEG, _FRONT_RAYS))
     steps = np.arange(0.4 * radius, radius + 8.0, _RAY_STEP_PX, dtype=np.float64)
     xs = centre[0] + np.cos(angles)[:, None] * steps[None, :]
     ys = centre[1] + np.sin(angles)[:, None] * steps[None, :]
     samples = cv2.remap(
-        diff, xs.astype(np.float32), ys.astype(np.float32), cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE
+        coverage,
+        xs.astype(np.float32),
+        ys.astype(np.float32),
+        cv2.INTER_LINEAR,
+        borderMode=cv2.BORDER_CONSTANT,
+        borderValue=float("nan"),
     )
-    # The outermost crossing of the detection level marks the pen's edge roughly along each ray.
-    # The exact edge is where the profile falls half-way from the pen to the ground just outside;
-    # the pen's level is the median over the rays, so a highlight inside the pen near one side does
-    # not pull that side's edge inward.
-    rough: list[tuple[int, float, float]] = []
+    points: list[tuple[float, float]] = []
     for i, profile in enumerate(samples):
-        crossing = _outermost_crossing(profile, level)
+        filled = np.nan_to_num(profile, nan=0.0)
+        crossing = _outermost_crossing(filled, 0.5)
         if crossing is None:
             continue
-        k = int(crossing)
-        if k + 35 > len(profile):
+        k = int(crossing)  # samples are 0.1 px apart: check 1-2 px inside and 2-3.5 px outside
+        if k < 20 or k + 35 > len(profile) or not np.isfinite(profile[k - 20 : k + 35]).all():
             continue
-        rough.append(
-            (
-                i,
-                float(profile[max(0, k - 35) : max(1, k - 20)].mean()),
-                float(profile[k + 20 : k + 35].mean()),
-            )
-        )
-    if len(rough) < 8:
-        return None
-    pen = float(np.median([r[1] for r in rough]))
-    points: list[tuple[float, float]] = []
-    for i, _, ground in rough:
-        if not pen - ground >= 8.0:  # no clean edge along this ray (another link continues the region)
+        if not (profile[k - 20 : k - 10].mean() > 0.7 and profile[k + 20 : k + 35].mean() < 0.3):
             continue
-        exact = _outermost_crossing(samples[i], 0.5 * (pen + ground))
-        if exact is None:
-            continue
-        dist = float(steps[0] + exact * _RAY_STEP_PX)
+        dist = float(steps[0] + crossing * _RAY_STEP_PX)
         points.append((centre[0] + math.cos(angles[i]) * dist, centre[1] + math.sin(angles[i]) * dist))
     return np.array(points, dtype=np.float64) if len(points) >= 8 else None

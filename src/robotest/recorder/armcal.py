@@ -18,7 +18,13 @@ the camera and the arm alone (no simulator truth: on hardware there is none).
    the screen's centre; a device rarely lies quite level, and a degree of tilt moves the ray's
    meeting point by a millimetre where the pen hovers far out). It is solved by least squares from
    a level-glass start, outliers are dropped by a robust rule, and the fit is refused when its
-   residual, its uncertainty at the screen's corners or its tilt is too large.
+   residual, its tilt or the miss it predicts for a tap (a multiple of its standard error at the
+   worst screen corner) is too large.
+5. The pen shows only on the arm's side of the camera's nadir, which lies over the screen: the far
+   part of the screen is reached by extrapolation, which alone misses there by up to 0.6 mm. Given
+   the device's published screen size, the map is held to a rectangle of that size, which pins the
+   far side; a screen quad (from the photo) of another size was not the screen's outline and is
+   refused.
 
 Every move is checked against the safety envelope before the arm moves, and the stylus never comes
 lower than the low hover height above the glass.
@@ -46,7 +52,7 @@ from robotest.camera.base import Camera
 from robotest.errors import ArmError, CalibrationError, ConfigError, SafetyError
 from robotest.geometry import DeskPoint
 from robotest.perception.calibration import CameraCalibration, Undistorter
-from robotest.perception.screen import camera_to_screen, detect_screen
+from robotest.perception.screen import UpScorer, camera_to_screen, detect_screen
 from robotest.perception.stylus import TipHints, TipObservation, find_tip
 from robotest.perception.types import ScreenDetection
 
@@ -76,8 +82,13 @@ class ArmCalibrationParams:
     max_points: int = 30  # enough for a well-determined fit; more only costs time
     max_rms_mm: float = 0.25  # refuse the fit above this RMS residual
     max_rejected_fraction: float = 0.25
-    max_corner_sigma_mm: float = 0.35  # refuse a fit this uncertain (1 sigma) at a screen corner
-    target_corner_sigma_mm: float = 0.15  # stop measuring once the fit is this certain
+    # A tap's predicted worst miss: this many standard errors of the map at the worst screen corner
+    # (measured on the simulated rig: the worst of 49 taps over the screen misses by up to 2.5 of them).
+    error_sigmas: float = 3.0
+    max_predicted_error_mm: float = 0.5  # refuse a fit that predicts taps this far from their targets
+    target_predicted_error_mm: float = 0.35  # stop measuring once the prediction is this good
+    screen_size_sigma_mm: float = 0.2  # how well the device's published screen size is known
+    screen_size_tolerance_mm: float = 2.0  # refuse a screen quad whose size on the desk is off by more
     tilt_prior_deg: float = 1.0  # how far from level a device lying on a desk typically is (1 sigma)
     max_tilt_deg: float = 8.0  # refuse a glass plane steeper than this (the device is not lying flat)
 
@@ -91,8 +102,11 @@ class ArmCalibrationParams:
             "fine_spacing_mm",
             "max_rms_mm",
             "park_height_mm",
-            "max_corner_sigma_mm",
-            "target_corner_sigma_mm",
+            "error_sigmas",
+            "max_predicted_error_mm",
+            "target_predicted_error_mm",
+            "screen_size_sigma_mm",
+            "screen_size_tolerance_mm",
             "tilt_prior_deg",
             "max_tilt_deg",
         ):
@@ -249,6 +263,7 @@ class _Session:
     glass_z_mm: float
     envelope: SafetyEnvelope
     params: ArmCalibrationParams
+    screen_size_mm: tuple[float, float] | None = None
     background: NDArray[np.uint8] = field(default_factory=lambda: np.zeros((0, 0, 3), np.uint8))
 
     def travel_z(self) -> float:
@@ -317,6 +332,16 @@ def _pair(values: FloatArray) -> tuple[float, float]:
     return (float(values[0]), float(values[1]))
 
 
+def _check_size(screen_size_mm: tuple[float, float] | None) -> None:
+    if screen_size_mm is not None and not (
+        len(screen_size_mm) == 2 and all(math.isfinite(v) and v > 0 for v in screen_size_mm)
+    ):
+        raise ConfigError(
+            f"calibrate arm: screen_size_mm must be the screen's (width, height) in mm, both > 0, got "
+            f"{screen_size_mm}; take it from the device's profile (size_mm)"
+        )
+
+
 def _two(values: object) -> tuple[float, float]:
     """Two floats from a saved list, or ValueError."""
     if not isinstance(values, (list, tuple)) or len(values) != 2:
@@ -331,18 +356,28 @@ def calibrate_arm(
     glass_z_mm: float,
     envelope: SafetyEnvelope | None = None,
     params: ArmCalibrationParams | None = None,
+    screen_size_mm: tuple[float, float] | None = None,
+    up_scorer: UpScorer | None = None,
 ) -> ArmCalibration:
     """Measure the screen-to-desk map of the device under ``camera`` with ``arm`` (see the module
-    docstring). ``glass_z_mm`` is the glass height above the desk (the device's body thickness).
+    docstring). ``glass_z_mm`` is the glass height above the desk (the device's body thickness);
+    ``screen_size_mm``, the active area's (width, height) from the device's specification, if known:
+    it pins the far side of the screen, where the stylus cannot be seen (see :func:`fit_screen_map`).
+    ``up_scorer`` decides which way up the screen is, as the recorder's perception decides it (an
+    OCR up-scorer there): the map's screen coordinates must be the ones perception reports, or every
+    tap lands turned about the screen's centre.
     Raises CalibrationError when the screen or the stylus cannot be found or the fit is poor."""
     params = params or ArmCalibrationParams()
     envelope = envelope or SafetyEnvelope()
     if not (math.isfinite(glass_z_mm) and glass_z_mm >= 0):
         raise ConfigError(f"calibrate_arm: glass_z_mm must be a finite height >= 0 mm, got {glass_z_mm}")
+    _check_size(screen_size_mm)
     camera_calibration.check_size(camera.resolution, f"camera {camera.name!r}")
-    session = _Session(arm, camera, Undistorter(camera_calibration), glass_z_mm, envelope, params)
+    session = _Session(
+        arm, camera, Undistorter(camera_calibration), glass_z_mm, envelope, params, screen_size_mm
+    )
     session.background = _background(session)
-    detection = detect_screen(session.undistorter.undistort(session.background))
+    detection = detect_screen(session.undistorter.undistort(session.background), up_scorer=up_scorer)
     if not detection.found:
         raise CalibrationError(
             f"calibrate arm: no screen found in camera {camera.name!r}'s photo with the arm parked; "
@@ -350,8 +385,8 @@ def calibrate_arm(
         )
     coarse = _coarse_fit(session)
     pairs = _measure(session, coarse, detection)
-    result = fit_screen_map(pairs, params, glass_z_mm)
     _park_out_of_view(session)
+    result = fit_screen_map(pairs, params, glass_z_mm, screen_size_mm)
     return ArmCalibration(
         result.screen_map,
         result.rms_mm,
@@ -463,6 +498,12 @@ def _coarse_fit(session: _Session) -> _Affine:
         "arm's reach; check that the camera sees the device and the arm can reach over it, and that the "
         "stylus stands out from the desk"
     )
+
+
+_MISTAKEN_SCREEN = (
+    "the screen's outline was mistaken (an edge inside the picture, or the body's outline) or turned "
+    "a quarter; show a plain bright page on the device, check the device profile (size_mm), and re-run"
+)
 
 
 def _consistent_subset(
@@ -587,10 +628,10 @@ def _measure(session: _Session, coarse: _Affine, detection: ScreenDetection) -> 
 def _certain_enough(points: list[CalibrationPoint], session: _Session) -> bool:
     """Whether the points so far already give a fit as certain as asked (then measuring stops)."""
     try:
-        fit = fit_screen_map(points, session.params, session.glass_z_mm)
+        fit = fit_screen_map(points, session.params, session.glass_z_mm, session.screen_size_mm)
     except CalibrationError:
         return False
-    return fit.corner_sigma_mm <= session.params.target_corner_sigma_mm
+    return session.params.error_sigmas * fit.corner_sigma_mm <= session.params.target_predicted_error_mm
 
 
 def _visibility(xy: tuple[float, float], nadir: tuple[float, float]) -> float:
@@ -711,12 +752,40 @@ def _misses(theta: FloatArray, obs: _Observations, glass_z_mm: float) -> FloatAr
     return np.asarray(on_plane - hit, dtype=np.float64)
 
 
+def _screen_edges(theta: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """The screen's top and left edges as 3D desk vectors (mm): the map's columns, risen with the
+    glass plane's slope."""
+    m, a, b = theta[:6], theta[9], theta[10]
+    right = np.array([m[0], m[3], a * m[0] + b * m[3]])
+    down = np.array([m[1], m[4], a * m[1] + b * m[4]])
+    return right, down
+
+
+def _size_misses(theta: FloatArray, screen_size_mm: tuple[float, float]) -> FloatArray:
+    """How far the map's screen is from the device's published one (mm): its width, its height, and
+    how far its left edge leans along its top edge (a screen is a rectangle)."""
+    right, down = _screen_edges(theta)
+    width = float(np.linalg.norm(right))
+    height = float(np.linalg.norm(down))
+    return np.array([width - screen_size_mm[0], height - screen_size_mm[1], float(right @ down) / width])
+
+
 def _stacked_misses(
-    theta: FloatArray, obs: _Observations, glass_z_mm: float, tilt_weight: float
+    theta: FloatArray,
+    obs: _Observations,
+    glass_z_mm: float,
+    tilt_weight: float,
+    screen_size_mm: tuple[float, float] | None,
+    size_weight: float,
 ) -> FloatArray:
-    """The misses, and the glass slope as a prior residual: devices lie nearly flat, which decides
-    the slope where the points alone hardly do (where they do, the points outweigh it)."""
-    return np.concatenate([_misses(theta, obs, glass_z_mm).reshape(-1), tilt_weight * theta[9:11]])
+    """The misses, the glass slope as a prior residual (devices lie nearly flat, which decides the
+    slope where the points alone hardly do; where they do, the points outweigh it) and, if known,
+    the screen's published size as one more (it fixes the far side of the screen, where the pen
+    hides under its holder and no point can be measured)."""
+    parts = [_misses(theta, obs, glass_z_mm).reshape(-1), tilt_weight * theta[9:11]]
+    if screen_size_mm is not None:
+        parts.append(size_weight * _size_misses(theta, screen_size_mm))
+    return np.concatenate(parts)
 
 
 def _jacobian(f: Callable[[FloatArray], FloatArray], theta: FloatArray) -> FloatArray:
@@ -802,8 +871,44 @@ def _corner_sigma_mm(theta: FloatArray, jac: FloatArray, rms_mm: float, observat
     return math.sqrt(worst)
 
 
+@dataclass(frozen=True)
+class _RobustFit:
+    theta: FloatArray
+    jac: FloatArray
+    keep: NDArray[np.bool_]  # per CalibrationPoint: used (not an outlier)
+    per_point: FloatArray  # per CalibrationPoint: RMS miss over its two heights (mm)
+
+
+def _robust_fit(
+    points: list[CalibrationPoint],
+    theta: FloatArray,
+    glass_z_mm: float,
+    residuals: Callable[..., FloatArray],  # (theta, obs=...) -> the stacked residuals
+) -> _RobustFit:
+    """Least squares, then drop the points that miss by far more than the typical one, and again
+    until the set of points used settles."""
+    everything = _Observations.of(points, glass_z_mm)
+    keep = np.ones(len(points), dtype=bool)
+    per_point = np.zeros(len(points))
+    jac = np.zeros((1, len(theta)))
+    for _ in range(4):
+        used = everything.subset(keep)
+        theta, jac = _least_squares(partial(residuals, obs=used), theta)
+        miss = np.hypot(*_misses(theta, everything, glass_z_mm).T)
+        per_point = np.sqrt(np.bincount(everything.point, weights=miss**2, minlength=len(points)) / 2.0)
+        spread = 1.4826 * float(np.median(per_point[keep])) + 1e-6
+        new_keep = per_point <= max(4.0 * spread, 0.05)
+        if (new_keep == keep).all():
+            break
+        keep = new_keep
+    return _RobustFit(theta, jac, keep, per_point)
+
+
 def fit_screen_map(
-    points: list[CalibrationPoint], params: ArmCalibrationParams, glass_z_mm: float
+    points: list[CalibrationPoint],
+    params: ArmCalibrationParams,
+    glass_z_mm: float,
+    screen_size_mm: tuple[float, float] | None = None,
 ) -> ScreenMapFit:
     """Solve the map, the camera position and the glass plane's slope from the sightings, drop
     outliers, refuse a poor or uncertain fit. Pure: the numerical half of :func:`calibrate_arm`,
@@ -812,49 +917,47 @@ def fit_screen_map(
     The glass may not lie quite level (a cable, a case): where the pen hovers far from the screen's
     centre, a tilt of a degree or two shifts the ray's meeting point with the glass by a millimetre.
     The slope is identifiable because that shift grows with the product of the distances from the
-    screen's centre and from the nadir, which no affine map can imitate."""
+    screen's centre and from the nadir, which no affine map can imitate.
+
+    The pen shows only where it leans out from under its holder: on the arm's side of the camera's
+    nadir, which is over the screen. The far part of the screen is then reached by extrapolation,
+    and its error grows with the distance (up to 0.6 mm at the far corners, measured). The screen's
+    published size (``screen_size_mm``), where known, fixes that part: the screen is a rectangle of
+    that size on the glass plane. A screen quad that disagrees with it by more than
+    ``params.screen_size_tolerance_mm`` was not the screen's outline, and the fit is refused."""
+    _check_size(screen_size_mm)
     if len(points) < params.min_points:
         raise CalibrationError(
             f"calibrate arm: the stylus tip was measured at {len(points)} points, {params.min_points} are "
             "needed; make sure the camera sees the desk around the device and the stylus stands out "
             "from it (lighting), or lower ArmCalibrationParams.fine_spacing_mm for more points"
         )
-    everything = _Observations.of(points, glass_z_mm)
     # One sighting's typical miss (mm) against a slope of one prior standard deviation.
     tilt_weight = _SIGHTING_NOISE_MM / math.tan(math.radians(params.tilt_prior_deg))
-    keep = np.ones(len(points), dtype=bool)
-    theta = _linear_start(points, glass_z_mm)
-    per_point = np.zeros(len(points))
-    jac = np.zeros((1, len(theta)))
-    for _ in range(4):
-        used = everything.subset(keep)
-        theta, jac = _least_squares(
-            partial(_stacked_misses, obs=used, glass_z_mm=glass_z_mm, tilt_weight=tilt_weight), theta
-        )
-        miss = np.hypot(*_misses(theta, everything, glass_z_mm).T)
-        per_point = np.sqrt(np.bincount(everything.point, weights=miss**2, minlength=len(points)) / 2.0)
-        spread = 1.4826 * float(np.median(per_point[keep])) + 1e-6
-        new_keep = per_point <= max(4.0 * spread, 0.05)
-        if (new_keep == keep).all():
-            break
-        keep = new_keep
-    rejected = int((~keep).sum())
-    if rejected > params.max_rejected_fraction * len(points) or keep.sum() < params.min_points:
-        raise CalibrationError(
-            f"calibrate arm: {rejected} of {len(points)} measured points disagree with the rest (median "
-            f"residual {float(np.median(per_point)):.2f} mm); the arm or the camera moved "
-            "during calibration, "
-            "or the device is not lying still: fix the rig and re-run"
-        )
-    rms = float(np.sqrt(np.mean(per_point[keep] ** 2)))
-    worst = float(per_point[keep].max())
-    if rms > params.max_rms_mm:
-        raise CalibrationError(
-            f"calibrate arm: the screen-to-desk fit has an RMS residual of {rms:.3f} mm "
-            f"(worst {worst:.3f} mm) "
-            f"over {int(keep.sum())} points, above the {params.max_rms_mm:g} mm limit; check that the camera "
-            "and the device did not move, that the camera calibration is for this camera, and re-run"
-        )
+    size_weight = _SIGHTING_NOISE_MM / params.screen_size_sigma_mm
+    base = partial(
+        _stacked_misses, glass_z_mm=glass_z_mm, tilt_weight=tilt_weight, screen_size_mm=None, size_weight=0.0
+    )
+    fit = _robust_fit(points, _linear_start(points, glass_z_mm), glass_z_mm, base)
+    _check_rejected(fit, params)
+    _check_residual(fit, params)  # sightings that disagree say nothing about the screen's size
+    if screen_size_mm is not None:
+        # Judged on the sightings alone first: a wrong quad shows as a wrong size.
+        right, down = _screen_edges(fit.theta)
+        found = (float(np.linalg.norm(right)), float(np.linalg.norm(down)))
+        if max(abs(found[0] - screen_size_mm[0]), abs(found[1] - screen_size_mm[1])) > (
+            params.screen_size_tolerance_mm
+        ):
+            raise CalibrationError(
+                f"calibrate arm: the screen found in the photo measures {found[0]:.1f} x {found[1]:.1f} mm "
+                f"on the desk, but the device's screen is {screen_size_mm[0]:g} x {screen_size_mm[1]:g} mm: "
+                f"{_MISTAKEN_SCREEN}"
+            )
+        sized = partial(base, screen_size_mm=screen_size_mm, size_weight=size_weight)
+        fit = _robust_fit(points, fit.theta, glass_z_mm, sized)
+        _check_rejected(fit, params)
+    rms, worst = _check_residual(fit, params)
+    theta, jac, keep, per_point = fit.theta, fit.jac, fit.keep, fit.per_point
     slope = (float(theta[9]), float(theta[10]))
     tilt_deg = math.degrees(math.atan(math.hypot(*slope)))
     if tilt_deg > params.max_tilt_deg:
@@ -870,23 +973,49 @@ def fit_screen_map(
             "be; the sightings are inconsistent: check the camera calibration and re-run"
         )
     sigma = _corner_sigma_mm(theta, jac, rms, 2 * int(keep.sum()))
-    if sigma > params.max_corner_sigma_mm:
+    predicted = params.error_sigmas * sigma
+    if predicted > params.max_predicted_error_mm:
         raise CalibrationError(
-            f"calibrate arm: the {int(keep.sum())} points where the stylus was seen leave the map "
-            "uncertain by "
-            f"{sigma:.3f} mm at the screen's corners (limit {params.max_corner_sigma_mm:g} mm): "
-            "they cover too "
-            "little of the area around the screen; make sure the desk around the device is in view and "
-            "reachable, or raise ArmCalibrationParams.max_points"
+            f"calibrate arm: the {int(keep.sum())} points where the stylus was seen (RMS residual "
+            f"{rms:.3f} mm) leave the map uncertain by {sigma:.3f} mm at the screen's corners: taps "
+            f"may miss their targets by up to {predicted:.2f} mm (limit {params.max_predicted_error_mm:g} "
+            "mm). Measure more points: raise ArmCalibrationParams.max_points, then lower fine_spacing_mm; "
+            "make sure the desk around the device is in view and reachable"
+            + ("" if screen_size_mm is not None else ", and give the screen's size (screen_size_mm)")
         )
     m = theta[:6]
-    # The plane's rise over the screen's full width and height (desk slope along each screen axis).
-    rise = (slope[0] * float(m[0]) + slope[1] * float(m[3]), slope[0] * float(m[1]) + slope[1] * float(m[4]))
+    right, down = _screen_edges(theta)
     screen_map = ScreenToDesk(
         ((float(m[0]), float(m[1]), float(m[2])), (float(m[3]), float(m[4]), float(m[5])), (0.0, 0.0, 1.0)),
         glass_z_mm,
-        rise,
+        (float(right[2]), float(down[2])),  # the plane's rise over the screen's full width and height
     )
     used_points = tuple(replace(p, residual_mm=float(per_point[i])) for i, p in enumerate(points) if keep[i])
     camera = (float(theta[6]), float(theta[7]), float(theta[8]))
-    return ScreenMapFit(screen_map, rms, worst, used_points, rejected, camera, sigma)
+    return ScreenMapFit(screen_map, rms, worst, used_points, int((~keep).sum()), camera, sigma)
+
+
+def _check_residual(fit: _RobustFit, params: ArmCalibrationParams) -> tuple[float, float]:
+    """The RMS and worst residual (mm) over the points used, or a refusal when the RMS is too large."""
+    used = fit.per_point[fit.keep]
+    rms, worst = float(np.sqrt(np.mean(used**2))), float(used.max())
+    if rms > params.max_rms_mm:
+        raise CalibrationError(
+            f"calibrate arm: the screen-to-desk fit has an RMS residual of {rms:.3f} mm "
+            f"(worst {worst:.3f} mm) "
+            f"over {len(used)} points, above the {params.max_rms_mm:g} mm limit; check that the camera "
+            "and the device did not move, that the camera calibration is for this camera, and re-run"
+        )
+    return rms, worst
+
+
+def _check_rejected(fit: _RobustFit, params: ArmCalibrationParams) -> None:
+    count = len(fit.keep)
+    rejected = int((~fit.keep).sum())
+    if rejected > params.max_rejected_fraction * count or fit.keep.sum() < params.min_points:
+        raise CalibrationError(
+            f"calibrate arm: {rejected} of {count} measured points disagree with the rest (median "
+            f"residual {float(np.median(fit.per_point)):.2f} mm); the arm or the camera moved "
+            "during calibration, "
+            "or the device is not lying still: fix the rig and re-run"
+        )

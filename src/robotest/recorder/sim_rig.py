@@ -16,6 +16,8 @@ from robotest.arm.safety import SafetyEnvelope
 from robotest.arm.screen_map import ScreenToDesk
 from robotest.errors import CalibrationError
 from robotest.perception.calibration import CameraCalibration, calibrate_camera
+from robotest.perception.ocr import RapidOcrBackend, ocr_up_scorer
+from robotest.perception.screen import UpScorer
 from robotest.recorder.armcal import ArmCalibration, ArmCalibrationParams, calibrate_arm
 from robotest.recorder.rig import MonkeyDoor, Rig, Station, four_dof_links, gantry_links
 from robotest.schema import messages as msg
@@ -126,25 +128,42 @@ def placement_screen_map(sim: SimRig, role: str) -> ScreenToDesk:
 
 
 def calibrate_sim_arm(
-    sim: SimRig, role: str, camera_calibration: CameraCalibration, envelope: SafetyEnvelope
+    sim: SimRig,
+    role: str,
+    camera_calibration: CameraCalibration,
+    envelope: SafetyEnvelope,
+    up_scorer: UpScorer | None = None,
 ) -> ArmCalibration:
     """``calibrate arm`` on the simulated rig, as a user would run it: the camera and the arm only.
-    The glass height is the device profile's body thickness (a public spec of the chosen device)."""
-    glass_z_mm = load_profile(sim.config.profiles[role]).body_thickness_mm
+    The glass height and the screen's size are the device profile's body thickness and active area
+    (public specs of the chosen device). The screen's up is decided by OCR, as the recorder's
+    perception decides it (``up_scorer``; by default one on a fresh OCR engine)."""
+    up_scorer = up_scorer or ocr_up_scorer(RapidOcrBackend())
+    profile = load_profile(sim.config.profiles[role])
+    glass_z_mm = profile.body_thickness_mm
+    size_mm = (float(profile.size_mm[0]), float(profile.size_mm[1]))
     default = ArmCalibrationParams()
     # What a refusal's message advises a user, in turn: more points, then a finer grid (slower, but the
-    # session can start). The last refusal stands.
+    # session can start). Each attempt also photographs the scene anew, which is what a screen quad
+    # refused for its size needs (the detector may settle on the true outline this time). The last
+    # refusal stands.
     attempts = (
         default,
         replace(default, max_points=2 * default.max_points),
         replace(default, max_points=3 * default.max_points, fine_spacing_mm=default.fine_spacing_mm / 2),
     )
+
+    def attempt(params: ArmCalibrationParams) -> ArmCalibration:
+        return calibrate_arm(
+            sim.arm, sim.cameras[role], camera_calibration, glass_z_mm, envelope, params, size_mm, up_scorer
+        )
+
     for params in attempts[:-1]:
         try:
-            return calibrate_arm(sim.arm, sim.cameras[role], camera_calibration, glass_z_mm, envelope, params)
+            return attempt(params)
         except CalibrationError:
             continue
-    return calibrate_arm(sim.arm, sim.cameras[role], camera_calibration, glass_z_mm, envelope, attempts[-1])
+    return attempt(attempts[-1])
 
 
 def open_sim_rig(request: SimRigRequest) -> Rig:
@@ -162,6 +181,7 @@ def open_sim_rig(request: SimRigRequest) -> Rig:
     stations: dict[str, Station] = {}
     attachments: list[Attachment] = []
     calibrated: list[Station] = []  # devices already placed: the next calibration keeps clear of them
+    up_scorer = ocr_up_scorer(RapidOcrBackend())  # one OCR engine for every station's calibration
     for role, camera in sim.cameras.items():
         profile = sim.config.profiles[role]
         calibration = calibrate_sim_camera(sim, role)
@@ -169,7 +189,7 @@ def open_sim_rig(request: SimRigRequest) -> Rig:
             screen_map, source = placement_screen_map(sim, role), "sim-placement"
         else:
             limits = SafetyEnvelope(devices=tuple(st.surface for st in calibrated))
-            arm_calibration = calibrate_sim_arm(sim, role, calibration, limits)
+            arm_calibration = calibrate_sim_arm(sim, role, calibration, limits, up_scorer)
             screen_map, source = arm_calibration.screen_map, "calibrate-arm"
             attachments.append(
                 Attachment(
