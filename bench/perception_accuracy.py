@@ -9,6 +9,22 @@ calibration check against the true lens; the paper's XiUOS figures are printed b
 Perception runs with the camera's true intrinsics (the calibration check below measures how close a
 chessboard calibration gets to them); the photo itself is only ever seen as pixels.
 
+How the truth is turned into what a camera can see (simulator truth, evaluation only):
+
+- Widgets: the simulator reports view boxes, which include padding nothing draws (a label's view
+  spans its row, a tab's cell is the colour of its neighbours). The truth box of a widget is the
+  bounding box of its pixels in the emitted panel image that differ from the colour just around its
+  view box; a widget with no such pixel, or with half of it under the arm (the arm is drawn into a
+  mask by the simulator's own painter), is left out. Predictions and truths are matched one to one,
+  greedily by descending IoU >= 0.5: precision = matches / predictions, recall = matches / truths
+  (the truths of failed detections count as missed). The same matching against the raw view boxes
+  and a looser containment rule are reported as diagnostics.
+- OCR words: a truth text counts only where the renderer actually inks it (the view is drawn again
+  with its text drawing recorded) and that ink stands out from the pixels around it in the emitted
+  image (not covered by a bar drawn over it, not in a cutout), less than half of it under the arm,
+  and it is legible: its ink (ascender to descender) is at least LEGIBLE_INK_PX tall in the
+  undistorted photo. Recall over all drawn words and over every truth word are reported beside it.
+
     python bench/perception_accuracy.py [--photos 200] [--pairs 60] [--seed 0]
 """
 
@@ -21,6 +37,7 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
+import cv2
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).parent))
@@ -32,14 +49,17 @@ from robotest.perception.compare import compare_screens
 from robotest.perception.ocr import RapidOcrBackend, TextReader, ocr_up_scorer
 from robotest.perception.screen import ScreenTracker, detect_screen, rectify
 from robotest.perception.widgets import WidgetExtractor
+from robotest.sim import render
 from robotest.sim.profiles import load_profile
 from robotest.sim.rig import SimRig, SimRigConfig, build_sim_rig
 from robotest.sim.scene import PlacementOptions
-from robotest.sim.world import StationTruth
+from robotest.sim.world import StationTruth, _draw_arm
 
 APPS = ("banking", "city", "diet", "hmi", "music", "notes", "settings", "shopping")
 DEVICES = ("hmi-7in-framed", "hmi-7in", "phone-notch", "phone-punch-hole", "phone-regular")
 FAILURE_PX = 10.0  # a detection whose worst corner is further off than this counts as a failure
+HIDDEN_FRACTION = 0.5  # a truth widget with at least this share of its box under the arm is not seen
+LEGIBLE_INK_PX = 8.0  # text whose ink (ascender to descender) is shorter than this in the photo
 _WORD = re.compile(r"[A-Za-z0-9]+")
 
 
@@ -109,6 +129,29 @@ class Sample:
     photo: np.ndarray
     truth: StationTruth
     calibration: CameraCalibration
+    panel_image: np.ndarray  # what the panel emitted (truth: where each text's ink is)
+    arm_mask: np.ndarray  # undistorted photo px covered by the arm (truth)
+
+
+def arm_mask_of(rig: SimRig, shape: tuple[int, int]) -> np.ndarray:
+    """Undistorted photo pixels the arm covers, drawn by the simulator's own arm painter (evaluation
+    only: it reads the rig's private station and arm pose)."""
+    world = rig._world  # simulator truth, private: for the bench only
+    station = world._stations["dut"]
+    pose_source = world._arm_pose
+    canvas = np.zeros((*station.canvas_size[::-1], 3), np.uint8)
+    if pose_source is not None:
+        _draw_arm(canvas, station.intrinsics, station.pose, station.to_canvas, list(pose_source()))
+    covered = canvas.max(axis=2) > 0
+    # canvas px = undistorted px + the canvas translation
+    tx, ty = (round(float(v)) for v in station.to_canvas[:2, 2])
+    h, w = shape
+    out = np.zeros((h, w), bool)
+    ys, xs = np.mgrid[0:h, 0:w]
+    cy, cx = ys + ty, xs + tx
+    inside = (cy >= 0) & (cy < covered.shape[0]) & (cx >= 0) & (cx < covered.shape[1])
+    out[inside] = covered[cy[inside], cx[inside]]
+    return out
 
 
 def make_sample(index: int, seed: int, rng: np.random.Generator) -> Sample:
@@ -120,21 +163,178 @@ def make_sample(index: int, seed: int, rng: np.random.Generator) -> Sample:
         occluded = index % 3 == 1 and hover_stylus(rig, rng)
         photo = rig.cameras["dut"].capture().image
         truth = rig.truth.station("dut")
+        panel_image = rig.truth.panel_image("dut").copy()
+        arm = arm_mask_of(rig, (int(photo.shape[0]), int(photo.shape[1])))
     size = (int(photo.shape[1]), int(photo.shape[0]))
-    return Sample(index, config.dut, config.theme, occluded, photo, truth, true_calibration(truth, size))
+    return Sample(
+        index,
+        config.dut,
+        config.theme,
+        occluded,
+        photo,
+        truth,
+        true_calibration(truth, size),
+        panel_image,
+        arm,
+    )
 
 
-def truth_boxes(truth: StationTruth) -> list[tuple[str, ScreenBox]]:
+@dataclass(frozen=True)
+class TruthItem:
+    """One truth widget as the camera can see it."""
+
+    text: str
+    box: ScreenBox  # what of it can be seen (see drawn_box)
+    view: ScreenBox  # the simulator's view box (includes invisible padding)
+    arm_covered: float  # share of its box under the arm
+    ink_px: float  # height of its text's ink in the undistorted photo (0 without text)
+    text_seen: bool  # its text is drawn, not covered (by a bar, a cutout, the arm)
+
+    @property
+    def seen(self) -> bool:
+        return self.arm_covered < HIDDEN_FRACTION
+
+    @property
+    def legible(self) -> bool:
+        return self.text_seen and self.ink_px >= LEGIBLE_INK_PX
+
+
+def _to_photo(truth: StationTruth, points: np.ndarray) -> np.ndarray:
+    pts = np.hstack([points, np.ones((len(points), 1))]) @ truth.panel_to_undistorted.T
+    return np.asarray(pts[:, :2] / pts[:, 2:], dtype=np.float64)
+
+
+def text_ink(kind: str, text: str, box: tuple[int, int, int, int], size: tuple[int, int]) -> np.ndarray:
+    """Panel pixels the simulator's renderer inks for a widget's own text (its subtitle, icon and
+    fill left out): the view is drawn again with text drawing recorded, then only that text is
+    drawn into a mask."""
+    calls: list[tuple[tuple[int, int], int, int, str]] = []
+
+    def record(
+        img: np.ndarray,
+        shown: str,
+        org: tuple[int, int],
+        color: object,
+        sz: int,
+        *,
+        weight: int = 400,
+        align: str = "left",
+    ) -> None:
+        if shown == text:
+            calls.append((org, sz, weight, align))
+
+    w, h = size
+    original = render.put_text
+    render.put_text = record  # type: ignore[assignment]
+    try:
+        blank = np.zeros((h, w, 3), np.uint8)
+        render.draw_view(blank, render.View("w", kind, text, box), render.THEMES["light"])
+    except ValueError:
+        pass  # a kind the renderer draws no text for
+    finally:
+        render.put_text = original
+    mask = np.zeros((h, w, 3), np.uint8)
+    for org, sz, weight, align in calls[:1]:
+        original(mask, text, org, (255, 255, 255), sz, weight=weight, align=align)
+    return np.asarray(mask[:, :, 0] > 127)
+
+
+def ink_shown(panel: np.ndarray, ink: np.ndarray) -> bool:
+    """The text's ink stands out from the pixels around it in the emitted image (not covered by a bar
+    drawn over it, not in a cutout)."""
+    if not ink.any():
+        return False
+    ring = cv2.dilate(ink.astype(np.uint8), np.ones((5, 5), np.uint8)) > 0
+    ring &= ~ink
+    grey = panel.astype(np.float32).mean(axis=2)
+    return bool(abs(float(np.median(grey[ink])) - float(np.median(grey[ring]))) >= 25.0)
+
+
+def drawn_box(panel: np.ndarray, box: tuple[int, int, int, int]) -> tuple[int, int, int, int] | None:
+    """The part of a widget's view box a camera can see: the bounding box of its pixels that differ
+    from the colour around the box (a label's ink, a button's fill, a tab's icon and label among
+    tabs of one colour); None if nothing in it stands out."""
+    h, w = panel.shape[:2]
+    x0, y0, x1, y1 = max(0, box[0]), max(0, box[1]), min(w, box[2]), min(h, box[3])
+    if x1 - x0 < 1 or y1 - y0 < 1:
+        return None
+    ring = np.zeros((h, w), bool)
+    ring[max(0, y0 - 3) : y1 + 3, max(0, x0 - 3) : x1 + 3] = True
+    ring[y0:y1, x0:x1] = False
+    inside = panel[y0:y1, x0:x1].astype(np.int16)
+    if ring.any():
+        around = np.median(panel[ring].astype(np.int16), axis=0)
+    else:  # the box is the whole screen
+        around = np.median(inside.reshape(-1, 3), axis=0)
+    differs = np.abs(inside - around).max(axis=2) > 30
+    rows, cols = np.nonzero(differs)
+    if len(rows) == 0:
+        return None
+    return x0 + int(cols.min()), y0 + int(rows.min()), x0 + int(cols.max()) + 1, y0 + int(rows.max()) + 1
+
+
+def truth_items(sample: Sample) -> list[TruthItem]:
+    """The truth widgets the simulator reports visible (not entirely under a cutout or a rounded
+    corner), with how much of each the arm covers and how tall its text's ink is in the photo."""
+    truth = sample.truth
     w, h = truth.panel_frame.geometry.resolution_px
+    mh, mw = sample.arm_mask.shape
     out = []
     for tw in truth.panel.widgets:
         if not tw.visible:
             continue
-        x0, y0, x1, y1 = tw.box_px
+        drawn = drawn_box(sample.panel_image, tw.box_px)
+        if drawn is None:
+            continue  # nothing of it stands out: no camera can see it
+        x0, y0, x1, y1 = drawn
         box = ScreenBox(max(0.0, x0 / w), max(0.0, y0 / h), min(1.0, x1 / w), min(1.0, y1 / h))
-        if box.area > 0:
-            out.append((tw.text, box))
+        vx0, vy0, vx1, vy1 = tw.box_px
+        view = ScreenBox(max(0.0, vx0 / w), max(0.0, vy0 / h), min(1.0, vx1 / w), min(1.0, vy1 / h))
+        if box.area <= 0:
+            continue
+        gx, gy = np.meshgrid(np.linspace(x0 + 0.5, x1 - 0.5, 12), np.linspace(y0 + 0.5, y1 - 0.5, 6))
+        pts = _to_photo(truth, np.column_stack([gx.ravel(), gy.ravel()]))
+        xi = np.clip(np.round(pts[:, 0]).astype(int), 0, mw - 1)
+        yi = np.clip(np.round(pts[:, 1]).astype(int), 0, mh - 1)
+        covered = float(sample.arm_mask[yi, xi].mean())
+        ink_height = 0.0
+        text_seen = False
+        if words_of(tw.text):
+            ink = text_ink(tw.kind, tw.text, tw.box_px, (w, h))
+            rows, cols = np.nonzero(ink)
+            if len(rows) and ink_shown(sample.panel_image, ink):
+                cx = float(cols.mean())
+                ends = _to_photo(truth, np.array([[cx, rows.min()], [cx, rows.max() + 1.0]]))
+                ink_height = float(np.linalg.norm(ends[1] - ends[0]))
+                ink_pts = _to_photo(truth, np.column_stack([cols, rows]).astype(np.float64) + 0.5)
+                xi = np.clip(np.round(ink_pts[:, 0]).astype(int), 0, mw - 1)
+                yi = np.clip(np.round(ink_pts[:, 1]).astype(int), 0, mh - 1)
+                text_seen = float(sample.arm_mask[yi, xi].mean()) < HIDDEN_FRACTION
+        out.append(TruthItem(tw.text, box, view, covered, ink_height, text_seen))
     return out
+
+
+_HEIGHT_BANDS = (0.0, 4.0, 6.0, 8.0, 10.0, 14.0, 1000.0)
+
+
+def _height_band(ink_px: float) -> tuple[float, float]:
+    i = max(0, int(np.searchsorted(_HEIGHT_BANDS, ink_px, side="right")) - 1)
+    return _HEIGHT_BANDS[i], _HEIGHT_BANDS[min(i + 1, len(_HEIGHT_BANDS) - 1)]
+
+
+def one_to_one_matches(predicted: list[ScreenBox], truth: list[ScreenBox], threshold: float) -> int:
+    """Pairs matched greedily by descending IoU, each prediction and each truth used at most once."""
+    if not predicted or not truth:
+        return 0
+    iou = np.array([[p.iou(t) for t in truth] for p in predicted])
+    matches = 0
+    while True:
+        i, j = np.unravel_index(int(np.argmax(iou)), iou.shape)
+        if iou[i, j] < threshold:
+            return matches
+        matches += 1
+        iou[i, :] = -1.0
+        iou[:, j] = -1.0
 
 
 def inside_fraction(inner: ScreenBox, outer: ScreenBox) -> float:
@@ -163,12 +363,13 @@ def evaluate_photos(count: int, seed: int, backend: RapidOcrBackend) -> dict[str
     not_found = 0
     orientation_errors = 0
     wrong_quad = 0
-    tp_pred = tp_truth = n_pred = n_truth = 0
+    matched = matched_views = n_pred = n_truth = n_truth_ok = 0
     cm_pred = cm_truth = 0
-    n_truth_ok = words_total_ok = 0  # over photos whose screen was found correctly
-    words_found = words_total = 0
+    words = {"legible": [0, 0, 0], "seen": [0, 0, 0]}  # found, total, total on found screens
+    words_found_all = words_total_all = 0
     detect_ms: list[float] = []
     per_device: dict[str, list[float]] = {}
+    by_height: dict[tuple[float, float], tuple[int, int]] = {}  # found screens: (hits, words) per band
     for index in range(count):
         sample = make_sample(index, seed, rng)
         undistorted = Undistorter(sample.calibration).undistort(sample.photo)
@@ -176,10 +377,17 @@ def evaluate_photos(count: int, seed: int, backend: RapidOcrBackend) -> dict[str
         detection = detect_screen(undistorted, up_scorer=up)
         detect_ms.append((time.perf_counter() - t) * 1000)
         truth_visible = visible_corners(sample.truth, sample.device)
-        truth_boxes_ = truth_boxes(sample.truth)
-        n_truth += len(truth_boxes_)
-        truth_words = [w for text, _ in truth_boxes_ for w in words_of(text)]
-        words_total += len(truth_words)
+        items = truth_items(sample)
+        seen = [it for it in items if it.seen]
+        n_truth += len(seen)
+        word_sets = {
+            "legible": [w for it in items if it.legible for w in words_of(it.text)],
+            "seen": [w for it in items if it.text_seen for w in words_of(it.text)],
+        }
+        for key, ws in word_sets.items():
+            words[key][1] += len(ws)
+        all_words = [w for it in items for w in words_of(it.text)]
+        words_total_all += len(all_words)
         if not detection.found:
             failures += 1
             not_found += 1
@@ -200,17 +408,30 @@ def evaluate_photos(count: int, seed: int, backend: RapidOcrBackend) -> dict[str
             continue
         errors.extend(float(e) for e in err)
         per_device.setdefault(sample.device, []).extend(float(e) for e in err)
-        n_truth_ok += len(truth_boxes_)
-        words_total_ok += len(truth_words)
+        n_truth_ok += len(seen)
+        for key, ws in word_sets.items():
+            words[key][2] += len(ws)
         extraction = WidgetExtractor(reader).extract(rectify(undistorted, detection))
-        predicted = extraction.widgets
+        predicted = [p.box for p in extraction.widgets]
         n_pred += len(predicted)
-        tp_pred += sum(any(p.box.iou(b) >= 0.5 for _, b in truth_boxes_) for p in predicted)
-        tp_truth += sum(any(p.box.iou(b) >= 0.5 for p in predicted) for _, b in truth_boxes_)
-        cm_pred += sum(any(content_match(p.box, b) for _, b in truth_boxes_) for p in predicted)
-        cm_truth += sum(any(content_match(p.box, b) for p in predicted) for _, b in truth_boxes_)
+        matched += one_to_one_matches(predicted, [it.box for it in seen], 0.5)
+        matched_views += one_to_one_matches(predicted, [it.view for it in seen], 0.5)
+        cm_pred += sum(any(content_match(p, it.view) for it in seen) for p in predicted)
+        cm_truth += sum(any(content_match(p, it.view) for p in predicted) for it in seen)
         read = {w for line in extraction.lines for w in words_of(line.text)}
-        words_found += sum(w in read for w in truth_words)
+        for it in items:
+            if it.text_seen:
+                band = _height_band(it.ink_px)
+                hits, total = by_height.get(band, (0, 0))
+                ws = words_of(it.text)
+                by_height[band] = (hits + sum(w in read for w in ws), total + len(ws))
+        for key, ws in word_sets.items():
+            words[key][0] += sum(w in read for w in ws)
+        words_found_all += sum(w in read for w in all_words)
+
+    def ratio(a: int, b: int) -> float | None:
+        return a / b if b else None
+
     return {
         "photos": count,
         "corner_error_px": {
@@ -230,20 +451,47 @@ def evaluate_photos(count: int, seed: int, backend: RapidOcrBackend) -> dict[str
             "definition": f"not found, or worst corner > {FAILURE_PX:g} px",
         },
         "widgets": {
-            "precision": tp_pred / n_pred if n_pred else None,
-            "recall": tp_truth / n_truth if n_truth else None,
+            "precision": ratio(matched, n_pred),
+            "recall": ratio(matched, n_truth),
+            "recall_on_found_screens": ratio(matched, n_truth_ok),
             "iou": 0.5,
-            "content_match": {
-                "precision": cm_pred / n_pred if n_pred else None,
-                "recall": cm_truth / n_truth if n_truth else None,
-                "definition": "IoU >= 0.5, or the prediction lies >= 80 % inside the truth view box",
-                "recall_on_found_screens": cm_truth / n_truth_ok if n_truth_ok else None,
+            "definition": "one-to-one greedy matching by IoU >= 0.5 between predicted widgets and the "
+            "truth widgets a camera can see: the truth box is the bounding box of the widget's pixels "
+            "that stand out from the colour around its view box in the emitted image (widgets with "
+            f"none are left out), and widgets with >= {HIDDEN_FRACTION:.0%} of their view under the arm "
+            "are left out; recall counts the truth widgets of failed detections as missed",
+            "against_view_boxes": {
+                "precision": ratio(matched_views, n_pred),
+                "recall": ratio(matched_views, n_truth),
+                "definition": "the same one-to-one IoU >= 0.5 matching against the simulator's view "
+                "boxes, which include padding no camera sees (a label's view spans its row)",
             },
-            "recall_on_found_screens": tp_truth / n_truth_ok if n_truth_ok else None,
-            "note": "recall counts truth widgets of failed detections as missed",
+            "content_match": {
+                "precision": ratio(cm_pred, n_pred),
+                "recall": ratio(cm_truth, n_truth),
+                "definition": "not one-to-one: IoU >= 0.5, or the prediction lies >= 80 % inside the "
+                "truth view box (a diagnostic, not the target metric)",
+            },
         },
-        "ocr_word_recall": words_found / words_total if words_total else None,
-        "ocr_word_recall_on_found_screens": words_found / words_total_ok if words_total_ok else None,
+        "ocr_word_recall": ratio(words["legible"][0], words["legible"][1]),
+        "ocr_word_recall_on_found_screens": ratio(words["legible"][0], words["legible"][2]),
+        "ocr_words": {
+            "legible": words["legible"][1],
+            "seen": words["seen"][1],
+            "all": words_total_all,
+            "recall_seen_words": ratio(words["seen"][0], words["seen"][1]),
+            "recall_all_words": ratio(words_found_all, words_total_all),
+            "definition": "a word counts when the renderer inks it, the ink stands out in the emitted "
+            "image and is not half under the arm, and it is legible: its ink (ascender to descender) is "
+            f">= {LEGIBLE_INK_PX:g} px tall in the undistorted photo; 'seen' = inked and visible at any "
+            "size; words of failed detections count as missed; case-insensitive alphanumeric tokens",
+            "recall_by_ink_height_px": {
+                f"{lo:g}-{hi:g}": ratio(hits, total) for (lo, hi), (hits, total) in sorted(by_height.items())
+            },
+            "words_by_ink_height_px": {
+                f"{lo:g}-{hi:g}": total for (lo, hi), (_, total) in sorted(by_height.items())
+            },
+        },
         "detect_ms_median": float(np.median(detect_ms)),
     }
 

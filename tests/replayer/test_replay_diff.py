@@ -1,5 +1,8 @@
 """Record on the notched phone, replay on the regular one, diff: the notch's hidden widget is found, and
-two regular phones disagree nowhere. Ground truth comes from the simulator's /sim topics (evaluation)."""
+two regular phones disagree nowhere. Ground truth comes from the simulator's /sim topics (evaluation).
+
+The notched session is recorded with live mirroring, whose probe clicks the icon the notch hides; the
+replay on a second regular phone and the diff must then find exactly the steps that clicked it."""
 
 from pathlib import Path
 
@@ -12,11 +15,11 @@ from robotest.replayer.replay import ReplayConfig, recorded_operations, replay
 from robotest.schema import SessionReader, topics
 from robotest.schema import messages as msg
 
-STEPS = 6
-SEED = 3  # this seed's pop-center session taps the notch where the shopping app hides its search icon
+STEPS = 4
+SEED = 1
 
 
-def session(folder: Path, device: str) -> Path:
+def session(folder: Path, device: str, reference: str | None = None) -> Path:
     config = RecordConfig(
         app="shopping",
         device=device,
@@ -24,6 +27,7 @@ def session(folder: Path, device: str) -> Path:
         budget=Budget(steps=STEPS),
         strategy="pop-center",
         seed=SEED,
+        reference=reference,
     )
     record(config)
     return config.output
@@ -50,7 +54,7 @@ def hidden_widget_taps(path: Path) -> set[int]:
 
 @pytest.fixture(scope="module")
 def notch_session(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    return session(tmp_path_factory.mktemp("notch"), "phone-notch")
+    return session(tmp_path_factory.mktemp("notch"), "phone-notch", reference="phone-regular")
 
 
 def test_a_replay_reissues_every_operation_and_links_its_source(notch_session: Path, tmp_path: Path) -> None:
@@ -66,7 +70,7 @@ def test_a_replay_reissues_every_operation_and_links_its_source(notch_session: P
     report = diff_sessions(notch_session, out)
     found = {step for bug in report.compat_bugs for step in bug.dut_steps}
     reached = hidden_widget_taps(notch_session)
-    assert reached, "the session should reach the widget the notch hides (see SEED)"
+    assert reached, "the mirrored session should probe the widget the notch hides"
     assert found == reached
 
 

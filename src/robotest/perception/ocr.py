@@ -26,9 +26,10 @@ Box = tuple[int, int, int, int]  # x0, y0, x1, y1 in px of the image read
 @dataclass(frozen=True, slots=True)
 class OcrConfig:
     min_confidence: float = 0.8  # the paper's threshold
-    # DESIGN.md measured limit_side_len=960 on screens filling the photo; a screen spans ~500 px of a
-    # 1280x720 photo, so the rectified image holds no detail the detector needs beyond 736 px
-    det_limit_side_len: int = 736
+    # the rectified screen's long side (ScreenConfig.rectified_long_side): downscaling it for the
+    # detector loses the strokes of 5-8 px text (measured on the accuracy bench's truth-rectified
+    # screens, legible-word recall 0.87 at 736 vs 0.90 at 960)
+    det_limit_side_len: int = 960
     refine_below: float = 0.95  # boxes read less confidently than this get the refined pass
     refine_height_px: int = 48  # the recogniser's input height: crops are scaled to it
     split_gap_lines: float = 1.2  # a gap wider than this many line heights separates two texts

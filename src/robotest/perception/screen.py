@@ -12,14 +12,14 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import cv2
 import numpy as np
 from numpy.typing import NDArray
 
 from robotest.errors import PerceptionError
-from robotest.perception._image import BgrImage, GreyImage, as_bgr, value_channel
+from robotest.perception._image import BgrImage, GreyImage, as_bgr
 from robotest.perception.types import ScreenDetection
 
 Quad = NDArray[np.float64]  # 4 x 2, TL, TR, BR, BL
@@ -38,6 +38,7 @@ class ScreenConfig:
     max_area_fraction: float = 0.92
     min_score: float = 0.35
     side_samples: int = 48
+    fit_candidates: int = 10  # best-looking candidates whose bezel is searched for the screen's edges
 
     def __post_init__(self) -> None:
         if self.orientation not in ("auto", "portrait", "landscape"):
@@ -59,6 +60,8 @@ class ScreenConfig:
             raise PerceptionError(f"ScreenConfig.min_score must be in 0..1, got {self.min_score}")
         if self.screen_size_mm is not None and min(self.screen_size_mm) <= 0:
             raise PerceptionError(f"ScreenConfig.screen_size_mm must be positive, got {self.screen_size_mm}")
+        if not 1 <= self.fit_candidates <= 40:
+            raise PerceptionError(f"ScreenConfig.fit_candidates must be in 1..40, got {self.fit_candidates}")
         if self.side_samples < 12:
             raise PerceptionError(f"ScreenConfig.side_samples must be >= 12, got {self.side_samples}")
 
@@ -626,6 +629,356 @@ def _frame_between(
     return uniform >= 0.6 and float(np.median(prof[:, 1])) >= level + 3.0 and beyond >= level + 12.0
 
 
+# ---------------------------------------------------------------------------------------------- bezel fit
+
+
+@dataclass(frozen=True, slots=True)
+class _Line:
+    """A straight edge near one side of a rough quad: offset from the side's midpoint along the outward
+    normal at along-side coordinate u is ``offset + slope * u``."""
+
+    offset: float
+    slope: float
+    strength: float  # robust gradient (grey levels per px) across it
+    polarity: int  # +1: brightness rises outward, -1: falls
+
+
+@dataclass(frozen=True, slots=True)
+class _SideScan:
+    base: NDArray[np.float64]  # side midpoint
+    tangent: NDArray[np.float64]
+    normal: NDArray[np.float64]  # outward
+    u: NDArray[np.float64]  # along-side coordinate of each sample
+    offsets: NDArray[np.float64]
+    profiles: NDArray[np.float32]  # samples x offsets
+    lines: tuple[_Line, ...]  # sorted inner to outer
+
+
+_SLOPES = np.tan(np.radians(np.linspace(-5.0, 5.0, 11)))
+
+
+def _scan_side(
+    value_f: NDArray[np.float32],
+    a: NDArray[np.float64],
+    b: NDArray[np.float64],
+    reach: float,
+    samples: int,
+    step: float,
+) -> _SideScan:
+    """Profiles across side a->b over +-``reach`` px and the straight edges in them. An edge's strength is
+    the gradient that 60 % of the samples along the side reach (a notch, the arm or a glare spot may
+    cover the rest), searched over small tilts of the line against the side."""
+    length = float(np.linalg.norm(b - a))
+    tangent = (b - a) / length
+    normal = np.array([tangent[1], -tangent[0]], dtype=np.float64)
+    centre = (a + b) / 2
+    u = (np.linspace(0.08, 0.92, samples) - 0.5) * length
+    offsets = np.arange(-reach, reach + 1e-6, step)
+    base = centre[None, :] + u[:, None] * tangent[None, :]
+    profiles = np.zeros((samples, len(offsets)), np.float32)
+    for shift in (-1.0, 0.0, 1.0):
+        pts = base[:, None, :] + shift * tangent + offsets[None, :, None] * normal[None, None, :]
+        profiles += cv2.remap(
+            value_f,
+            pts[..., 0].astype(np.float32),
+            pts[..., 1].astype(np.float32),
+            cv2.INTER_LINEAR,
+            borderMode=cv2.BORDER_REPLICATE,
+        )
+    profiles /= 3.0
+    grad = np.asarray(np.gradient(profiles, axis=1), dtype=np.float64) / step
+    k = len(offsets)
+    cols = np.arange(k)[None, None, :]
+    shift_idx = np.round(_SLOPES[:, None] * u[None, :] / step).astype(np.int64)[:, :, None]
+    idx = cols + shift_idx
+    sheared = np.take_along_axis(
+        np.broadcast_to(grad, (len(_SLOPES), samples, k)), np.clip(idx, 0, k - 1), axis=2
+    )
+    sheared = np.where((idx >= 0) & (idx < k), sheared, 0.0)
+    # the value 40 % of the samples reach, rising (high quantile) and falling (low quantile, negated):
+    # a notch may cover half a side, the arm more of another
+    lo_k, hi_k = int(0.4 * samples), samples - 1 - int(0.4 * samples)
+    part = np.partition(sheared, (lo_k, hi_k), axis=1)
+    per_slope = np.stack([part[:, hi_k, :], -part[:, lo_k, :]])  # 2 x slopes x offsets
+    which = np.argmax(per_slope, axis=1)
+    best = np.take_along_axis(per_slope, which[:, None, :], axis=1)[:, 0, :]
+    best_slope = _SLOPES[which]
+    lines: list[_Line] = []
+    for p, polarity in ((0, 1), (1, -1)):
+        s = best[p]
+        peaks = np.flatnonzero((s[1:-1] >= s[:-2]) & (s[1:-1] > s[2:]) & (s[1:-1] >= 2.0)) + 1
+        for i in peaks:
+            left, mid, right = s[i - 1], s[i], s[i + 1]
+            denom = left - 2 * mid + right
+            sub = float(np.clip(0.5 * (left - right) / denom, -0.5, 0.5)) if abs(denom) > 1e-9 else 0.0
+            lines.append(_Line(float(offsets[i] + sub * step), float(best_slope[p, i]), float(mid), polarity))
+    lines.sort(key=lambda ln: ln.offset)
+    # a blurred step gives one peak; weaker peaks close to a much stronger one are its shoulders
+    kept: list[_Line] = []
+    for line in sorted(lines, key=lambda ln: -ln.strength):
+        if all(
+            abs(line.offset - k_.offset) > (4.0 if k_.strength > 2.5 * line.strength else 1.5)
+            or (line.polarity != k_.polarity and k_.strength <= 2.5 * line.strength)
+            for k_ in kept
+        ):
+            kept.append(line)
+    kept.sort(key=lambda ln: ln.offset)
+    return _SideScan(centre, tangent, normal, u, offsets, np.asarray(profiles, np.float32), tuple(kept))
+
+
+def _band_mask(scan: _SideScan, inner: _Line, outer_offsets: NDArray[np.float64]) -> NDArray[np.bool_]:
+    """Samples x offsets: the middle of the band between ``inner`` and ``outer_offsets`` (its ends are
+    blurred into the edges)."""
+    at = scan.offsets[None, :]
+    lo = (inner.offset + inner.slope * scan.u)[:, None]
+    hi = outer_offsets[:, None]
+    margin = np.clip(0.3 * (hi - lo), 1.0, 2.5)
+    return np.asarray((at >= lo + margin) & (at <= hi - margin), dtype=np.bool_)
+
+
+@dataclass(frozen=True, slots=True)
+class _Bezel:
+    screen: _Line  # the screen's edge
+    gap: float | None  # px to the body's outline (the bezel's width); None when the outline is not seen
+    level: float  # the bezel's brightness
+    strength: float
+    outline: float  # the outline's strength relative to the side's strongest edge (0.5 if unseen)
+    darkest: float  # 1 if the bezel is darker than what lies beyond its outline (a body on a desk)
+    penalty: float = 0.0  # against wider hypotheses on the same side
+
+
+def _band_stats(
+    scan: _SideScan,
+    inner: _Line,
+    outer_offsets: NDArray[np.float64],
+    whole_side: bool = False,
+    tolerance: float = 5.0,
+) -> tuple[bool, float] | None:
+    """(uniform, level) of the band between ``inner`` and ``outer_offsets``; None if too thin. The
+    band may be interrupted (the arm over a bezel) unless ``whole_side``."""
+    mask = _band_mask(scan, inner, outer_offsets)
+    counts = mask.sum(axis=1)
+    ok = counts > 0
+    if ok.sum() < 0.5 * len(counts):
+        return None
+    values = np.where(mask, scan.profiles, 0.0)
+    means = values.sum(axis=1)[ok] / counts[ok]
+    spread = np.sqrt(np.maximum((values * values).sum(axis=1)[ok] / counts[ok] - means * means, 0.0))
+    level = float(np.median(means))
+    # uniform across the band; along the side only smooth changes (glare, vignetting), not UI
+    steps = np.abs(np.diff(means))
+    if whole_side:
+        # the rough side may run past the screen's corners: judge the middle 80 %
+        trim = len(steps) // 10
+        if ok.mean() < 0.9 or float(np.percentile(steps[trim : len(steps) - trim], 95)) > 4.0:
+            return False, level
+    return float(np.median(spread)) <= tolerance and float(np.median(steps)) <= 3.0, level
+
+
+def _beyond_level(scan: _SideScan, outline: _Line) -> float | None:
+    """Median brightness 2..6 px outside ``outline`` (None if that is outside the scan)."""
+    at = scan.offsets[None, :]
+    edge = (outline.offset + outline.slope * scan.u)[:, None]
+    values = scan.profiles[(at >= edge + 2.0) & (at <= edge + 6.0)]
+    return float(np.median(values)) if values.size >= len(scan.u) else None
+
+
+def _bezels(scan: _SideScan, screen_bright: float) -> list[_Bezel]:
+    """Hypotheses for this side: an edge (the screen's), then a uniform dark band (the bezel) as wide
+    as it stays uniform (weak edges inside it are noise), ending at the body's outline or at the end
+    of the scan (an open band: its width unknown). ``screen_bright`` is the screen's bright level: a
+    bezel is darker than the light the screen emits."""
+    out: list[_Bezel] = []
+    lines = scan.lines
+    end = np.full(len(scan.u), float(scan.offsets[-1]) + 1.0)
+    strongest = max((ln.strength for ln in lines), default=1.0)
+    for j, inner in enumerate(lines):
+        found: tuple[float | None, float, float, float] | None = None
+        for outer in [*lines[j + 1 :], None]:
+            outer_offsets = outer.offset + outer.slope * scan.u if outer is not None else end
+            gap = float(np.median(outer_offsets - inner.offset - inner.slope * scan.u))
+            if gap < 3.0:
+                continue
+            # a thin bezel's band takes some of the blurred rim light of the body's outline
+            stats = _band_stats(scan, inner, outer_offsets, tolerance=5.0 + 0.04 * screen_bright)
+            if stats is None:
+                continue
+            uniform, level = stats
+            if not uniform:
+                if gap < 5.0:
+                    continue  # too thin to judge between two blurred edges
+                break
+            if outer is None and found is not None:
+                break  # the band ends at a seen outline: that is the bezel
+            beyond = _beyond_level(scan, outer) if outer is not None else None
+            found = (
+                gap if outer is not None else None,
+                level,
+                outer.strength / strongest if outer is not None else 0.5,
+                0.5 if beyond is None else float(beyond > level + 8.0),
+            )
+        if found is not None and found[1] <= min(screen_bright - 25.0, 0.55 * screen_bright):
+            out.append(_Bezel(inner, found[0], found[1], inner.strength, found[2], found[3]))
+    closed = [b for b in out if b.gap is not None]
+    return closed or out
+
+
+def _line_points(scan: _SideScan, line: _Line) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Two points on ``line`` in image px."""
+    pts = []
+    for u in (-1.0, 1.0):
+        pts.append(scan.base + u * scan.tangent + (line.offset + line.slope * u) * scan.normal)
+    return pts[0], pts[1]
+
+
+def _quad_of_lines(scans: list[_SideScan], lines: list[_Line]) -> Quad | None:
+    fits = []
+    for scan, line in zip(scans, lines, strict=True):
+        p, q = _line_points(scan, line)
+        d = (q - p) / float(np.linalg.norm(q - p))
+        fits.append(_SideFit(p, d, 1.0, line.strength, line.offset))
+    return _intersect_fits(fits)
+
+
+def fit_screen_in_body(
+    value_f: NDArray[np.float32], rough: Quad, samples: int, step: float = 0.5
+) -> tuple[Quad, float] | None:
+    """The screen near a rough quadrilateral (a body's outline, the screen itself or a part of it):
+    per side, the edge of the screen is the inner edge of the bezel — a uniform band darker than the
+    screen's light, between that edge and the body's outline. The bezel is equally wide on every side
+    of a device (up to perspective; a housing may cover one side), so a side whose screen edge cannot
+    be seen (a dark UI on a black bezel) is placed that far inside its outline. Returns the quad and
+    a 0..1 evidence score (share of sides with a seen bezel, and their agreement)."""
+    size = math.sqrt(abs(polygon_area(rough)))
+    if float(side_lengths(rough).min()) < 8.0 or not np.isfinite(rough).all():
+        return None
+    reach = max(10.0, 0.2 * size)
+    scans = [_scan_side(value_f, rough[i], rough[(i + 1) % 4], reach, samples, step) for i in range(4)]
+    mask = np.zeros(value_f.shape, np.uint8)
+    cv2.fillConvexPoly(mask, np.round(rough).astype(np.int32), 1)
+    inside = value_f[mask > 0]
+    if inside.size < 50:
+        return None
+    bright = float(np.percentile(inside, 90))
+    options = [_prefer_outermost(_bezels(scan, bright)) for scan in scans]
+    levels = [min(b.level for b in o if b.gap is not None) for o in options if any(b.gap for b in o)]
+    if levels:  # an open band is the bezel only if it looks like the bezels seen elsewhere
+        typical_level = float(np.median(levels))
+        options = [
+            [b for b in o if b.gap is not None or abs(b.level - typical_level) <= 20.0] for o in options
+        ]
+    seen = [i for i in range(4) if options[i]]
+    if len(seen) < 2:
+        return None
+    # the combination of per-side hypotheses whose bezel widths agree best (relative to the side's
+    # scale), preferring strong edges; a side without a seen bezel gets the typical width
+    best: tuple[float, list[_Bezel | None]] | None = None
+    for combo in _combinations(options, bright):
+        seen_here = [c for c in combo if c is not None]
+        if len(seen_here) < 2:
+            continue
+        gaps = np.array([c.gap for c in seen_here if c.gap is not None])
+        spread = float(np.std(np.log(gaps))) if len(gaps) > 1 else 0.3
+        side_levels = [c.level for c in seen_here]
+        value = (
+            sum(_bezel_quality(c, bright) for c in seen_here)
+            - 6.0 * spread
+            - (max(side_levels) - min(side_levels)) / 30.0
+        )
+        if best is None or value > best[0]:
+            best = (value, combo)
+    if best is None:
+        return None
+    chosen = best[1]
+    if sum(c is not None for c in chosen) < 2:
+        return None
+    gaps = np.array([c.gap for c in chosen if c is not None and c.gap is not None])
+    typical = float(np.median(gaps)) if len(gaps) else None
+    bezel_level = float(np.median([c.level for c in chosen if c is not None]))
+    lines: list[_Line] = []
+    n_seen = 0
+    for i, c in enumerate(chosen):
+        if c is not None and (c.gap is None or typical is None or 1 / 2.2 <= c.gap / typical <= 2.2):
+            lines.append(_unlit_strip(scans[i], c) or c.screen)
+            n_seen += 1
+            continue
+        # no bezel seen here: the outline, if one is, moved in by the typical width
+        outline = _outline(scans[i], typical, bezel_level) if typical is not None else None
+        if outline is None:
+            return None
+        lines.append(outline)
+    quad = _quad_of_lines(scans, lines)
+    if quad is None:
+        return None
+    spread = float(np.std(np.log(gaps))) if len(gaps) > 1 else 0.5
+    darkest = float(np.mean([c.darkest for c in chosen if c is not None]))
+    return quad, 0.5 * n_seen / 4 + 0.25 * max(0.0, 1.0 - spread / 0.5) + 0.25 * darkest
+
+
+def _unlit_strip(scan: _SideScan, bezel: _Bezel) -> _Line | None:
+    """The inner edge of a uniform band along the whole side just inside the screen's edge, darker
+    than the bezel: unlit glass (a housing covering the panel's edge), not part of the lit screen."""
+    lines = list(scan.lines)
+    j = lines.index(bezel.screen)
+    edge = bezel.screen.offset + bezel.screen.slope * scan.u
+    found: _Line | None = None
+    for inner in reversed(lines[:j]):
+        if edge[0] - inner.offset - inner.slope * scan.u[0] < 3.0:
+            continue
+        stats = _band_stats(scan, inner, edge, whole_side=True)
+        if stats is None or not stats[0] or stats[1] > bezel.level - 4.0:
+            break
+        if inner.polarity < 0:  # the lit screen inside is brighter than the strip
+            found = inner
+    return found
+
+
+def _outline(scan: _SideScan, gap: float, level: float) -> _Line | None:
+    """The strongest edge with a uniform band ``gap`` px inside it as dark as the bezel seen elsewhere
+    (``level``), moved in by ``gap``."""
+    best: _Line | None = None
+    for line in scan.lines:
+        inner = _Line(line.offset - gap, line.slope, line.strength, line.polarity)
+        stats = _band_stats(scan, inner, line.offset + line.slope * scan.u)
+        if stats is None or not stats[0] or abs(stats[1] - level) > 15.0:
+            continue
+        if best is None or line.strength > best.strength:
+            best = _Line(inner.offset, line.slope, line.strength, line.polarity)
+    return best
+
+
+def _prefer_outermost(bezels: list[_Bezel]) -> list[_Bezel]:
+    """The screen's edge is the first edge inside the bezel: of two hypotheses on one side, the one
+    with the wider band (more of a dark screen counted as bezel) is the less likely."""
+    gaps = [b.gap for b in bezels if b.gap is not None]
+    if not gaps:
+        return bezels
+    narrowest = min(gaps)
+    return [b if b.gap is None else replace(b, penalty=min(1.0, 0.05 * (b.gap - narrowest))) for b in bezels]
+
+
+def _bezel_quality(bezel: _Bezel, bright: float) -> float:
+    """A clear screen edge, a bezel much darker than the screen's light, ending at the side's strongest
+    edge (the body against the desk)."""
+    return (
+        min(1.0, bezel.strength / 10.0)
+        + 2.0 * (bright - bezel.level) / max(bright, 1.0)
+        + bezel.outline
+        + bezel.darkest
+        - bezel.penalty
+    )
+
+
+def _combinations(options: list[list[_Bezel]], bright: float) -> list[list[_Bezel | None]]:
+    per_side: list[list[_Bezel | None]] = [
+        [*sorted(o, key=lambda b: -_bezel_quality(b, bright))[:3], None] for o in options
+    ]
+    combos: list[list[_Bezel | None]] = [[]]
+    for side in per_side:
+        combos = [[*c, o] for c in combos for o in side]
+    return combos
+
+
 # ---------------------------------------------------------------------------------------------- orientation
 
 
@@ -660,6 +1013,25 @@ def text_axis_score(rectified: BgrImage) -> float:
     rows = inner.mean(axis=1)
     cols = inner.mean(axis=0)
     return float((rows < 0.01).mean() - (cols < 0.01).mean())
+
+
+def text_line_mass(rectified: BgrImage) -> float:
+    """Total width of text-line-like blobs (short, wide runs of strokes along a row) per image width:
+    large when text runs along the rows, near 0 when the image is turned by 90 degrees."""
+    grey = cv2.cvtColor(rectified, cv2.COLOR_BGR2GRAY)
+    h, w = grey.shape
+    grad = cv2.morphologyEx(grey, cv2.MORPH_GRADIENT, np.ones((3, 3), np.uint8))
+    _, binary = cv2.threshold(grad, 0, 255, cv2.THRESH_BINARY | cv2.THRESH_OTSU)
+    joined = cv2.morphologyEx(
+        binary, cv2.MORPH_CLOSE, cv2.getStructuringElement(cv2.MORPH_RECT, (max(3, w // 40), 1))
+    )
+    _, _, stats, _ = cv2.connectedComponentsWithStats(joined)
+    widths = stats[1:, cv2.CC_STAT_WIDTH]
+    heights = stats[1:, cv2.CC_STAT_HEIGHT]
+    areas = stats[1:, cv2.CC_STAT_AREA]
+    lines = (heights >= 3) & (heights < h // 10) & (widths >= 3 * heights) & (widths < 0.95 * w)
+    lines &= areas > 0.3 * widths * heights
+    return float(np.sum(widths[lines]) / w)
 
 
 def alignment_score(rectified: BgrImage) -> float:
@@ -701,11 +1073,17 @@ def choose_orientation(
         want_portrait = config.orientation == "portrait"
         options = [q for q in options if is_portrait(q) == want_portrait]
     else:
-        small = {}
+        # text runs along rows: the axis whose rows hold text lines, else the blank-row layout cue
+        masses, layouts = [], []
         for q in options[:2]:
-            size = rectified_size_for(q, ScreenConfig(rectified_long_side=240))
-            small[id(q)] = text_axis_score(warp(image, homography_for(q, size), size))
-        best_axis = max(options[:2], key=lambda q: small[id(q)])
+            size = rectified_size_for(q, ScreenConfig(rectified_long_side=480))
+            rect = warp(image, homography_for(q, size), size)
+            masses.append(text_line_mass(rect))
+            layouts.append(text_axis_score(rect))
+        if max(masses) > 0 and max(masses) >= 1.3 * min(masses):
+            best_axis = options[int(np.argmax(masses))]
+        else:
+            best_axis = options[int(np.argmax(layouts))]
         keep_portrait = is_portrait(best_axis)
         options = [q for q in options if is_portrait(q) == keep_portrait]
 
@@ -758,8 +1136,49 @@ def _build_detection(
     )
 
 
+def _edge_density(edges: GreyImage, quad: Quad) -> float:
+    """Share of edge pixels inside ``quad`` (shrunk a little: its own border is not texture)."""
+    centre = quad.mean(axis=0)
+    inner = centre + (quad - centre) * 0.9
+    mask = np.zeros(edges.shape, np.uint8)
+    cv2.fillConvexPoly(mask, np.round(inner).astype(np.int32), 1)
+    inside = mask > 0
+    return float((edges[inside] > 0).mean()) if inside.any() else 0.0
+
+
+MAX_SCREEN_ASPECT = 2.6  # long side / short side: 21:9 phones are 2.33, and a tilt adds a little
+
+
+def _grown(quad: Quad) -> list[Quad]:
+    """``quad`` with one side moved outward by the quad's extent across it, for each side."""
+    out = []
+    for i in range(4):
+        j, k, m = (i + 1) % 4, (i + 2) % 4, (i + 3) % 4
+        grown = quad.copy()
+        # side i->j moves away from the opposite side m<-k
+        grown[i] = quad[i] + (quad[i] - quad[m])
+        grown[j] = quad[j] + (quad[j] - quad[k])
+        out.append(grown)
+    return out
+
+
+def _contains(outer: Quad, inner: Quad) -> bool:
+    """Every corner of ``inner`` lies inside ``outer`` (a pixel of tolerance), and it is much smaller
+    (not the same screen with a strip more or less)."""
+    contour = outer.astype(np.float32).reshape(-1, 1, 2)
+    return abs(polygon_area(inner)) < 0.67 * abs(polygon_area(outer)) and all(
+        cv2.pointPolygonTest(contour, (float(x), float(y)), True) >= -1.0 for x, y in inner
+    )
+
+
+def _value(image: BgrImage) -> GreyImage:
+    """The HSV value channel (max of B, G, R), as robotest.perception._image.value_channel but ~20x faster."""
+    b, g, r = cv2.split(image)
+    return np.asarray(cv2.max(cv2.max(b, g), r), dtype=np.uint8)
+
+
 def _value_float(image: BgrImage) -> NDArray[np.float32]:
-    return np.asarray(cv2.GaussianBlur(value_channel(image), (3, 3), 0), dtype=np.float32)
+    return np.asarray(cv2.GaussianBlur(_value(image), (3, 3), 0), dtype=np.float32)
 
 
 def detect_screen(
@@ -779,7 +1198,7 @@ def detect_screen(
         if scale == 1.0
         else cv2.resize(bgr, (round(w * scale), round(h * scale)), interpolation=cv2.INTER_AREA)
     )
-    v_small = value_channel(np.asarray(small, dtype=np.uint8))
+    v_small = _value(np.asarray(small, dtype=np.uint8))
     if int(v_small.max()) - int(v_small.min()) < 12:
         return ScreenDetection.not_found()
     candidates = _candidates(v_small, config)
@@ -798,13 +1217,64 @@ def detect_screen(
     value_f = _value_float(bgr)
     best_score = scored[0][0]
     settled: tuple[float, Quad] | None = None
-    for score, cand in scored[:3]:
-        if score < config.min_score:
-            break
-        quad = _settle(value_f, cand.quad / scale, max(6.0, 3.0 / scale), config.side_samples)
-        if quad is not None:
-            settled = (score, quad)
-            break
+    image_area = float(h * w)
+
+    def judged(rough: Quad) -> tuple[float, float, Quad] | None:
+        fitted = fit_screen_in_body(value_f, rough, config.side_samples)
+        if fitted is None:
+            return None
+        quad, evidence = fitted
+        area = polygon_area(quad)
+        if not config.min_area_fraction * image_area <= area <= config.max_area_fraction * image_area:
+            return None
+        if float(np.abs(_interior_angles_deg(quad) - 90).max()) > 35:
+            return None
+        sides = side_lengths(quad)
+        across, along = sorted((float(sides[0] + sides[2]), float(sides[1] + sides[3])))
+        if along > MAX_SCREEN_ASPECT * across:
+            return None  # no display is that elongated: a screen grown across the desk to a decoy
+        look = _score(v_small, edges_small, _Candidate(quad * scale, 1.0))
+        # a screen shows a UI: a blank sheet or sticky note framed by the desk is no screen
+        texture = min(1.0, _edge_density(edges_small, quad * scale) / 0.02)
+        return (0.6 * evidence + 0.4 * look) * texture, evidence * texture, quad
+
+    fits = [f for _, cand in scored[: config.fit_candidates] if (f := judged(cand.quad / scale))]
+    fits = [f for f in fits if f[0] > 0]
+    old_settled: Quad | None = None
+    if not fits:
+        # no bezel around any candidate: the edge-settled best candidate, or a quad grown from it
+        for score, cand in scored[:3]:
+            if score < config.min_score:
+                break
+            old_settled = _settle(value_f, cand.quad / scale, max(6.0, 3.0 / scale), config.side_samples)
+            if old_settled is not None:
+                fits = [f for f in [judged(old_settled)] if f is not None and f[0] > 0]
+                settled = (score, old_settled)
+                break
+    fits.sort(key=lambda f: -f[0])
+    seed = fits[0][2] if fits else old_settled
+    if seed is not None:
+        # the best may be a part of the screen (its light region cut by a button, the arm or a sheet
+        # of paper beside it): try it grown across each side
+        fits.extend(f for grown in _grown(seed) if (f := judged(grown)) and f[0] > 0)
+        fits.sort(key=lambda f: -f[0])
+    if fits:
+        best_total, best_evidence, best_quad = fits[0]
+        # a UI element framed by a dark background looks like a screen in its bezel, but the screen
+        # holds its elements, never the other way round: a nearly as good quad around it wins (its
+        # look suffers from what it holds: the arm, a dialog's shadow)
+        for total, evidence, quad in fits[1:]:
+            nearly = total >= 0.75 * best_total or evidence >= best_evidence - 0.05
+            if nearly and _contains(quad, best_quad):
+                best_total, best_evidence, best_quad = total, evidence, quad
+        # sub-pixel, and the sides' exact angles (the bezel search tries them in 1-degree steps): the
+        # strongest edge right at each side (the outline is further out than this)
+        for _ in range(2):
+            refined = refine_quad(value_f, best_quad, 2.0, config.side_samples, outermost=False)
+            if refined is None or np.linalg.norm(refined[0] - best_quad, axis=1).max() > 3.0:
+                break
+            best_quad = refined[0]
+        settled = (best_total, best_quad)
     if settled is None:
         return ScreenDetection.not_found(best_score)
     score, quad = settled

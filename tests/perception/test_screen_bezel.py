@@ -1,0 +1,105 @@
+"""The bezel model of screen recognition on drawn devices: the screen's edge is the inner edge of a
+uniform dark band before the body's outline; an invisible edge (a dark UI on a black bezel) is put
+where the other sides' bezel width says; unlit glass along a side is not screen; text orientation."""
+
+from __future__ import annotations
+
+import cv2
+import numpy as np
+
+from robotest.perception.screen import (
+    ScreenConfig,
+    _value_float,
+    choose_orientation,
+    detect_screen,
+    fit_screen_in_body,
+    text_line_mass,
+)
+
+DESK = (150, 160, 170)
+BODY = (24, 24, 24)
+SCREEN = (240, 60, 160, 340)  # x0, y0 of the screen, then width and height in px
+BEZEL = 12
+
+
+def draw_device(screen_colour: int, strip: int = 0, invisible_right: bool = False) -> np.ndarray:
+    """A portrait device on a desk: body, bezel, a screen with rows of text-like strokes; ``strip`` px
+    of unlit black glass along the screen's bottom; the right edge the bezel's colour if asked."""
+    image = np.full((480, 640, 3), DESK, np.uint8)
+    x, y, w, h = SCREEN
+    cv2.rectangle(image, (x - BEZEL, y - BEZEL), (x + w + BEZEL - 1, y + h + BEZEL - 1), BODY, -1)
+    cv2.rectangle(image, (x, y), (x + w - 1, y + h - 1), (screen_colour,) * 3, -1)
+    ink = (235, 235, 235) if screen_colour < 128 else (30, 30, 30)
+    for row in range(y + 30, y + h - 40, 28):
+        for col in range(x + 12, x + w - 60, 46):
+            cv2.rectangle(image, (col, row), (col + 34, row + 7), ink, -1)
+    if strip:
+        cv2.rectangle(image, (x, y + h - strip), (x + w - 1, y + h - 1), (8, 8, 8), -1)
+    if invisible_right:
+        cv2.rectangle(image, (x + w - 20, y), (x + w - 1, y + h - 1), BODY, -1)
+    rng = np.random.default_rng(0)
+    noisy = image.astype(np.float32) + rng.normal(0, 2.0, image.shape)
+    return np.asarray(cv2.GaussianBlur(np.clip(noisy, 0, 255), (0, 0), 0.8), dtype=np.uint8)
+
+
+def corners(x: float, y: float, w: float, h: float) -> np.ndarray:
+    return np.array([[x, y], [x + w, y], [x + w, y + h], [x, y + h]], np.float64)
+
+
+def test_the_screen_edge_is_the_bezels_inner_edge_not_the_body_outline() -> None:
+    image = draw_device(200)
+    x, y, w, h = SCREEN
+    body = corners(x - BEZEL, y - BEZEL, w + 2 * BEZEL, h + 2 * BEZEL)
+    fitted = fit_screen_in_body(_value_float(image), body, 48)
+    assert fitted is not None
+    quad, evidence = fitted
+    assert np.abs(quad - corners(x, y, w, h)).max() < 1.0
+    assert evidence > 0.7
+
+
+def test_an_invisible_edge_is_placed_by_the_other_sides_bezel() -> None:
+    # the right 20 px of the screen show the bezel's own black: no edge there at all
+    image = draw_device(60, invisible_right=True)
+    x, y, w, h = SCREEN
+    rough = corners(x, y, w, h) + np.array([[-5, -5], [5, -5], [5, 5], [-5, 5]], np.float64)
+    fitted = fit_screen_in_body(_value_float(image), rough, 48)
+    assert fitted is not None
+    assert np.abs(fitted[0] - corners(x, y, w, h)).max() < 1.5
+
+
+def test_unlit_glass_along_a_side_is_not_screen() -> None:
+    image = draw_device(200, strip=30)
+    x, y, w, h = SCREEN
+    fitted = fit_screen_in_body(
+        _value_float(image), corners(x - BEZEL, y - BEZEL, w + 2 * BEZEL, h + 2 * BEZEL), 48
+    )
+    assert fitted is not None
+    assert np.abs(fitted[0] - corners(x, y, w, h - 30)).max() < 1.0
+
+
+def test_detect_screen_finds_the_drawn_device() -> None:
+    image = draw_device(200)
+    detection = detect_screen(image)
+    assert detection.found
+    x, y, w, h = SCREEN
+    found = np.asarray(detection.corners_px)
+    error = min(np.abs(np.roll(found, k, 0) - corners(x, y, w, h)).max() for k in range(4))
+    assert error < 1.0
+
+
+def test_text_lines_run_along_the_rows_of_an_upright_screen() -> None:
+    image = draw_device(200)
+    x, y, w, h = SCREEN
+    screen = np.ascontiguousarray(image[y : y + h, x : x + w])
+    assert text_line_mass(screen) > 2 * text_line_mass(np.ascontiguousarray(np.rot90(screen)))
+
+
+def test_a_landscape_screen_keeps_its_text_horizontal() -> None:
+    image = np.ascontiguousarray(np.rot90(draw_device(200)))  # the device turned: its text vertical
+    x, y, w, h = SCREEN
+    # np.rot90 takes (x, y) to (y, 639 - x): the screen spans columns y..y+h, rows 640-x-w..640-x
+    quad = corners(y, 640 - x - w, h, w)
+    oriented = choose_orientation(image, quad, ScreenConfig())
+    top = oriented[1] - oriented[0]
+    # the screen's top side runs along the text, which is vertical in this image
+    assert abs(top[1]) > abs(top[0])
