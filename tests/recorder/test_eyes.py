@@ -5,7 +5,14 @@ import numpy as np
 from numpy.typing import NDArray
 
 from robotest.geometry import ScreenBox
-from robotest.recorder.eyes import region_likeness, screen_thumbnail, thumbnail_likeness
+from robotest.perception.types import Widget, WidgetKind
+from robotest.recorder.eyes import (
+    ScreenKind,
+    classify_screen,
+    region_likeness,
+    screen_thumbnail,
+    thumbnail_likeness,
+)
 
 ICON = ScreenBox(0.44, 0.035, 0.56, 0.064)
 
@@ -63,3 +70,13 @@ def test_a_launcher_is_like_its_learned_photo_whatever_the_clock_says() -> None:
     assert thumbnail_likeness(learned, screen_thumbnail(launcher(rng, 58))) > 0.95
     assert thumbnail_likeness(learned, screen_thumbnail(app_bar(rng))) < 0.5
     assert thumbnail_likeness(learned, screen_thumbnail(np.zeros((960, 441, 3), np.uint8))) == 0.0
+
+
+def _text(text: str, y: float) -> Widget:
+    return Widget(f"w{y}", WidgetKind.TEXT, ScreenBox(0.2, y, 0.8, y + 0.03), text, 0.9)
+
+
+def test_a_crash_dialog_is_known_by_a_title_ocr_cut_short() -> None:
+    kind, evidence = classify_screen((_text("ShopNow has stopp", 0.45), _text("C", 0.55)))
+    assert (kind, evidence) == (ScreenKind.CRASH_DIALOG, "ShopNow has stopp")
+    assert classify_screen((_text("Stop watch", 0.45),))[0] is ScreenKind.APP

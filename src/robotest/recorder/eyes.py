@@ -43,7 +43,8 @@ THUMBNAIL_SIZE = (32, 72)  # width, height of a screen thumbnail (a phone's aspe
 # Measured over one 200-step session's 460 photos of two phones: the launcher against its learned photo
 # 0.999 or more, every other screen 0.49 at most.
 LAUNCHER_LIKENESS = 0.9
-_CRASH = re.compile(r"(has stopped|keeps stopping|unfortunately)", re.IGNORECASE)
+# OCR may cut a small dialog title short ("ShopNow has stopp") or read an o as a zero.
+_CRASH = re.compile(r"(has\s*st[o0]pp|keeps\s*st[o0]pp|unfortunately)", re.IGNORECASE)
 _ANR = re.compile(r"(isn.?t responding|not responding)", re.IGNORECASE)
 _DIGITS = re.compile(r"\d")
 

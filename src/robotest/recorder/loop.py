@@ -57,6 +57,7 @@ MAX_RETAKES = 2  # photos retaken when one comes out blurred
 LIKENESS_SAME_WIDGET = 0.6  # region_likeness above which two devices show the same widget there
 RESYNC_AFTER = 2  # steps the mirrored devices may show different screens before the reference is resynced
 RESYNC_TRIES = 2  # back presses on the reference per time apart
+DIALOG_BUTTONS_BELOW = 0.2  # of the screen height: how far below a dialog's title its buttons may lie
 UNCHANGED_BEFORE_FROZEN = 6  # consecutive operations without any response before the app counts as frozen
 
 
@@ -388,10 +389,14 @@ class Recorder:
         if look.kind is ScreenKind.CRASH_DIALOG:
             self.progress.crashes += 1
             self._event(now, step, "crash", look.kind_evidence, role=role, frame_ns=look.frame.stamp_ns)
-            return self._tap_text(step, role, look, ("close app", "ok", "close"))
+            return self._tap_text(step, role, look, ("close app", "ok", "close")) or self._tap_dialog_button(
+                step, role, look
+            )
         if look.kind is ScreenKind.ANR_DIALOG:
             self._event(now, step, "anr", look.kind_evidence, role=role, frame_ns=look.frame.stamp_ns)
-            return self._tap_text(step, role, look, ("wait", "close app", "ok"))
+            return self._tap_text(step, role, look, ("wait", "close app", "ok")) or self._tap_dialog_button(
+                step, role, look
+            )
         if look.kind is ScreenKind.LAUNCHER:
             self._event(now, step, "app_left", "the launcher is showing", role=role)
             if self._tap_text(step, role, look, (self.app_label.lower(),)):
@@ -460,6 +465,20 @@ class Recorder:
             return False
         return self._perform_recovery(
             step, role, Decision(OperationKind.CLICK, widget.box.center, None, widget)
+        )
+
+    def _tap_dialog_button(self, step: int, role: str, look: Look) -> bool:
+        """The dialog's buttons were misread: tap the lowest thing just below its title, where a dialog's
+        buttons are (for a crash dialog the only one, to close the app) — not as far as the nav bar."""
+        title = next((w for w in look.widgets if w.text == look.kind_evidence), None)
+        if title is None:
+            return False
+        below = [w for w in look.widgets if title.box.y1 <= w.box.y0 <= title.box.y1 + DIALOG_BUTTONS_BELOW]
+        if not below:
+            return False
+        button = max(below, key=lambda w: w.box.y1)
+        return self._perform_recovery(
+            step, role, Decision(OperationKind.CLICK, button.box.center, None, button)
         )
 
     def _perform_recovery(self, step: int, role: str, decision: Decision) -> bool:
