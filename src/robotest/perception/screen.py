@@ -379,8 +379,22 @@ def _profiles(
     normal = np.array([tangent[1], -tangent[0]], dtype=np.float64)  # outward for a clockwise quad (y down)
     ts = np.linspace(0.1, 0.9, samples)
     base = a[None, :] + ts[:, None] * (b - a)[None, :]
-    profiles = np.zeros((samples, len(offsets)), np.float32)
-    shifts = (-3.0, -1.5, 0.0, 1.5, 3.0)  # average parallel profiles against noise and JPEG blocks
+    # average parallel profiles against noise and JPEG blocks
+    profiles = _sampled_profiles(value_f, base, tangent, normal, offsets, (-3.0, -1.5, 0.0, 1.5, 3.0))
+    return base, tangent, normal, profiles
+
+
+def _sampled_profiles(
+    value_f: NDArray[np.float32],
+    base: NDArray[np.float64],
+    tangent: NDArray[np.float64],
+    normal: NDArray[np.float64],
+    offsets: NDArray[np.float64],
+    shifts: tuple[float, ...],
+) -> NDArray[np.float32]:
+    """Brightness at ``offsets`` along ``normal`` from each base point, averaged over the profiles
+    shifted by ``shifts`` along ``tangent``: samples x offsets."""
+    profiles = np.zeros((len(base), len(offsets)), np.float32)
     for shift in shifts:
         pts = base[:, None, :] + shift * tangent + offsets[None, :, None] * normal[None, None, :]
         profiles += cv2.remap(
@@ -390,7 +404,7 @@ def _profiles(
             cv2.INTER_LINEAR,
             borderMode=cv2.BORDER_REPLICATE,
         )
-    return base, tangent, normal, np.asarray(profiles / len(shifts), dtype=np.float32)
+    return np.asarray(profiles / len(shifts), dtype=np.float32)
 
 
 def _fit_side(
@@ -675,17 +689,7 @@ def _scan_side(
     u = (np.linspace(0.08, 0.92, samples) - 0.5) * length
     offsets = np.arange(-reach, reach + 1e-6, step)
     base = centre[None, :] + u[:, None] * tangent[None, :]
-    profiles = np.zeros((samples, len(offsets)), np.float32)
-    for shift in (-1.0, 0.0, 1.0):
-        pts = base[:, None, :] + shift * tangent + offsets[None, :, None] * normal[None, None, :]
-        profiles += cv2.remap(
-            value_f,
-            pts[..., 0].astype(np.float32),
-            pts[..., 1].astype(np.float32),
-            cv2.INTER_LINEAR,
-            borderMode=cv2.BORDER_REPLICATE,
-        )
-    profiles /= 3.0
+    profiles = _sampled_profiles(value_f, base, tangent, normal, offsets, (-1.0, 0.0, 1.0))
     grad = np.asarray(np.gradient(profiles, axis=1), dtype=np.float64) / step
     k = len(offsets)
     cols = np.arange(k)[None, None, :]
