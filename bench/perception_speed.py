@@ -76,8 +76,8 @@ def main() -> None:
                 compare_ms = (time.perf_counter() - t) * 1000
                 stages.setdefault("compare", []).append(compare_ms)
             previous = result.rectified
-            if state.extractor._previous is not None:
-                reread.append(state.extractor._previous.reread_fraction)
+            if state.extractor.last is not None:
+                reread.append(state.extractor.last.reread_fraction)
         totals.append(result.timings_ms["total"] + compare_ms)
     # baseline: the same rectified screens with a full OCR pass every step
     full_ms = []

@@ -97,6 +97,27 @@ def test_ids_are_stable_and_only_changes_are_reread(scripted: Callable[..., Scri
     assert ids_after["Alpha"] == ids_before["Alpha"] and ids_after["Omega"] == ids_before["Omega"]
 
 
+@pytest.mark.parametrize("remembered", [8, 1])
+def test_a_screen_visited_before_is_not_read_again(
+    remembered: int, scripted: Callable[..., ScriptedBackend]
+) -> None:
+    home = render_gui(seed=3, items=("Alpha", "Beta", "Gamma", "Delta", "Omega"))
+    other = render_gui(theme="dark", seed=5, items=("Network", "Display"))
+    backend = scripted(home)
+    extractor = WidgetExtractor(TextReader(OcrConfig(), backend), WidgetConfig(remembered_frames=remembered))
+    first = extractor.extract(home.image)
+    backend.gui = other
+    assert extractor.extract(other.image).reread_fraction == 1.0 and backend.calls == 2
+    backend.gui = home
+    again = extractor.extract(home.image)
+    if remembered == 1:  # only the previous frame is remembered: the whole screen is read again
+        assert again.reread_fraction == 1.0 and backend.calls == 3
+    else:
+        assert again.reread_fraction == 0.0 and backend.calls == 2
+        assert [w.widget_id for w in again.widgets] == [w.widget_id for w in first.widgets]
+    assert [w.text for w in again.widgets] == [w.text for w in first.widgets]
+
+
 def test_icon_glyphs_are_not_text() -> None:
     assert is_icon_glyph("口") and is_icon_glyph(" □ ") and not is_icon_glyph("OK") and not is_icon_glyph("A")
 
@@ -104,3 +125,5 @@ def test_icon_glyphs_are_not_text() -> None:
 def test_config_is_validated() -> None:
     with pytest.raises(PerceptionError, match="nest_threshold"):
         WidgetConfig(nest_threshold=0.0)
+    with pytest.raises(PerceptionError, match="remembered_frames"):
+        WidgetConfig(remembered_frames=0)

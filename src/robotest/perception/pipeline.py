@@ -45,7 +45,6 @@ class PerceptionState:
         self.reader = TextReader(self.ocr_config, backend)
         self.tracker = ScreenTracker(self.screen_config, up_scorer=ocr_up_scorer(backend))
         self.extractor = WidgetExtractor(self.reader, self.widget_config)
-        self._last_size: tuple[int, int] | None = None
 
 
 def perceive(frame: BgrImage, state: PerceptionState) -> Perception:
@@ -60,15 +59,11 @@ def perceive(frame: BgrImage, state: PerceptionState) -> Perception:
     detection = state.tracker.update(undistorted)
     timings["screen"] = (time.perf_counter() - t) * 1000
     if not detection.found:
-        state.extractor.reset()
         timings["total"] = (time.perf_counter() - start) * 1000
         return Perception(detection, None, (), None, timings)
     t = time.perf_counter()
     rectified = rectify(undistorted, detection)
     timings["rectify"] = (time.perf_counter() - t) * 1000
-    if state._last_size != detection.rectified_size:
-        state.extractor.reset()
-        state._last_size = detection.rectified_size
     t = time.perf_counter()
     error = ""
     try:

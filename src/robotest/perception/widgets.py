@@ -31,6 +31,7 @@ class WidgetConfig:
     closing_px: int = 5
     container_fraction: float = 0.08  # parents larger than this keep their children as widgets
     reocr_changed_fraction: float = 0.45  # beyond this share of changed cells, re-read the whole screen
+    remembered_frames: int = 8  # frames a similar later frame reuses the text of (1: the previous only)
 
     def __post_init__(self) -> None:
         if not 0 < self.nest_threshold <= 1:
@@ -41,6 +42,11 @@ class WidgetConfig:
             raise PerceptionError("WidgetConfig: min_side_fraction in [0, 0.5) and closing_px >= 1")
         if not 0 < self.reocr_changed_fraction <= 1:
             raise PerceptionError("WidgetConfig.reocr_changed_fraction must be in (0, 1]")
+        if self.remembered_frames < 1:
+            raise PerceptionError(
+                f"WidgetConfig.remembered_frames must be >= 1 (1: the previous frame only), "
+                f"got {self.remembered_frames}"
+            )
 
 
 # ---------------------------------------------------------------------------------------------- non-text
@@ -371,23 +377,35 @@ class Extraction:
     reread_fraction: float  # share of the screen OCR ran on this frame (1.0 = full pass)
 
 
+@dataclass(frozen=True, slots=True)
+class _Remembered:
+    image: BgrImage
+    extraction: Extraction
+
+
 class WidgetExtractor:
-    """Extracts widgets frame after frame; re-reads only the regions that changed since the previous
-    frame of the same screen (same rectified size), and keeps widget ids stable."""
+    """Extracts widgets frame after frame; re-reads only the regions that changed since the most
+    similar of the last few frames of that size (the previous one, or a screen visited before: an
+    exploration keeps coming back to the same few screens), and keeps widget ids stable."""
 
     def __init__(self, reader: TextReader, config: WidgetConfig | None = None) -> None:
         self.reader = reader
         self.config = config or WidgetConfig()
-        self._previous_image: BgrImage | None = None
-        self._previous: Extraction | None = None
+        self._memory: list[_Remembered] = []  # most recently used first
+
+    @property
+    def last(self) -> Extraction | None:
+        """The latest frame's extraction (None before the first frame or after a reset)."""
+        return self._memory[0].extraction if self._memory else None
 
     def reset(self) -> None:
-        self._previous_image, self._previous = None, None
+        self._memory.clear()
 
     def extract(self, screen: BgrImage) -> Extraction:
         image = as_bgr(screen, "rectified screen", min_side=16)
         h, w = image.shape[:2]
-        lines, fraction = self._read_text(image)
+        base = self._most_similar(image)
+        lines, fraction = self._read_text(image, base)
         lines = [t for t in lines if not is_icon_glyph(t.text)]
         boxes = detect_non_text(image, self.config)
         raws = merge_text_and_boxes(lines, boxes, (w, h), self.config)
@@ -400,16 +418,36 @@ class WidgetExtractor:
             found.append((guess_kind(image, raw, keyboard, labels), box, raw.text, raw.confidence))
         found = attach_labels(found)
         found.sort(key=lambda f: (round(f[1].y0, 3), f[1].x0))
-        previous = self._previous.widgets if self._previous is not None else ()
+        previous = base[0].extraction.widgets if base is not None else ()
         result = Extraction(assign_ids(found, previous), tuple(lines), fraction)
-        self._previous_image, self._previous = image, result
+        # a frame read from a remembered one supersedes it: the memory keeps distinct screens
+        self._remember(_Remembered(image, result), base[0] if base is not None and fraction < 1.0 else None)
         return result
 
-    def _read_text(self, image: BgrImage) -> tuple[list[TextLine], float]:
-        prev_img, prev = self._previous_image, self._previous
-        if prev_img is None or prev is None or prev_img.shape != image.shape:
+    def _most_similar(self, image: BgrImage) -> tuple[_Remembered, NDArray[np.bool_]] | None:
+        """The remembered frame of this size with the fewest changed cells, and those cells."""
+        best: tuple[_Remembered, NDArray[np.bool_]] | None = None
+        for seen in self._memory:
+            if seen.image.shape != image.shape:
+                continue
+            cells = changed_cells(seen.image, image)
+            if best is None or cells.mean() < best[1].mean():
+                best = (seen, cells)
+                if not cells.any():
+                    break
+        return best
+
+    def _remember(self, seen: _Remembered, superseded: _Remembered | None) -> None:
+        self._memory = [m for m in self._memory if m is not superseded]
+        self._memory.insert(0, seen)
+        del self._memory[self.config.remembered_frames :]
+
+    def _read_text(
+        self, image: BgrImage, base: tuple[_Remembered, NDArray[np.bool_]] | None
+    ) -> tuple[list[TextLine], float]:
+        if base is None:
             return self.reader.read_screen(image), 1.0
-        cells = changed_cells(prev_img, image)
+        prev, cells = base[0].extraction, base[1]
         fraction = float(cells.mean())
         if fraction == 0.0:
             return list(prev.lines), 0.0
