@@ -182,6 +182,33 @@ def write_crash_session(path: Path) -> None:
             s.joints(yaw)
 
 
+def write_mirrored_crash_session(path: Path) -> None:
+    """A mirrored session of target-less taps (as Monkey's): two taps at two places of the home
+    screen's Buy button crash both devices each time; a tap on Cart does not."""
+    roles = ("dut", "ref")
+    with SessionWriter(path, tiny_metadata(roles), calibration_attachments(roles)) as writer:
+        s = TinySession(writer)
+        for role in roles:
+            s.photo(role, "home", HOME)
+        for step, (x, y) in enumerate([(0.15, 0.22), (0.25, 0.32), (0.36, 0.24)], start=1):
+            s.op(step, "click", x, y)
+            if y > 0.3:  # Cart
+                for role in roles:
+                    s.photo(role, "cart", CART)
+                    s.step(role, step, True, "home", "cart", 30.0 * step)
+                s.op(step, "back", 0.5, 0.97, recovery_role="dut")
+                for role in roles:
+                    s.photo(role, "home", HOME)
+                continue
+            for role in roles:
+                crash = s.photo(role, "crash", CRASH)
+                s.step(role, step, True, "home", "crash", 30.0 * step)
+                s.event(step, "crash", "ShopNow has stopped", role=role, frame_ns=crash)
+            for role in roles:
+                s.op(step, "click", 0.75, 0.52, "Close app", recovery_role=role)
+                s.photo(role, "home", HOME)
+
+
 def write_compat_session(path: Path) -> None:
     """A mirrored session: the same tap on the same screen misses on the device under test twice."""
     roles = ("dut", "ref")

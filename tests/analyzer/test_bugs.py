@@ -2,7 +2,7 @@ from pathlib import Path
 
 from robotest.analyzer.bugs import find_compat_bugs, find_crash_bugs
 from robotest.analyzer.session import load_session
-from tests.analyzer.conftest import write_compat_session, write_crash_session
+from tests.analyzer.conftest import write_compat_session, write_crash_session, write_mirrored_crash_session
 
 
 def test_the_same_crash_twice_is_one_bug_and_another_screen_another(tmp_path: Path) -> None:
@@ -27,6 +27,16 @@ def test_a_longer_operation_history_tells_crashes_apart(tmp_path: Path) -> None:
     # with two operations in the key the two Buy crashes differ: one came from the launch, one from Back
     bugs = find_crash_bugs(load_session(path), last_operations=2)
     assert len(bugs) == 3
+
+
+def test_one_button_crashing_both_devices_is_one_bug(tmp_path: Path) -> None:
+    path = tmp_path / "mirrored.mcap"
+    write_mirrored_crash_session(path)
+    bugs = find_crash_bugs(load_session(path))
+    # two taps 0.21 apart on one button (target-less, as Monkey's), each crashing both devices
+    assert len(bugs) == 1
+    assert bugs[0].steps == (1, 3) and bugs[0].role == "dut"
+    assert [(p.x, p.y) for p in bugs[0].last_operations] == [(0.15, 0.22)]
 
 
 def test_compat_candidates_on_one_target_are_one_bug(tmp_path: Path) -> None:
