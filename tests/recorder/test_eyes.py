@@ -2,11 +2,16 @@
 
 import cv2
 import numpy as np
+import pytest
 from numpy.typing import NDArray
 
+from robotest.camera.base import Frame
 from robotest.geometry import ScreenBox
-from robotest.perception.types import Widget, WidgetKind
+from robotest.perception.calibration import CameraCalibration
+from robotest.perception.types import ScreenDetection, Widget, WidgetKind
 from robotest.recorder.eyes import (
+    Eyes,
+    Look,
     ScreenKind,
     classify_screen,
     region_likeness,
@@ -80,3 +85,20 @@ def test_a_crash_dialog_is_known_by_a_title_ocr_cut_short() -> None:
     kind, evidence = classify_screen((_text("ShopNow has stopp", 0.45), _text("C", 0.55)))
     assert (kind, evidence) == (ScreenKind.CRASH_DIALOG, "ShopNow has stopp")
     assert classify_screen((_text("Stop watch", 0.45),))[0] is ScreenKind.APP
+
+
+@pytest.mark.parametrize(("text", "responded"), [("10:{minute:02d}", False), ("Sale {minute}", True)])
+def test_a_clock_ticking_on_a_launcher_is_no_response(text: str, responded: bool) -> None:
+    rng = np.random.default_rng(5)
+    clock_box = ScreenBox(0.08, 0.15, 0.63, 0.22)  # around the launcher's big clock text
+
+    def look(minute: int) -> Look:
+        image = launcher(rng, minute)
+        widget = Widget("clock", WidgetKind.TEXT, clock_box, text.format(minute=minute), 0.9)
+        detection = ScreenDetection.not_found()
+        return Look(Frame(image, minute), detection, image, (widget,), "", ScreenKind.APP, "", 0)
+
+    eyes = Eyes(CameraCalibration.identity((441, 960)))
+    comparison = eyes.compare(look(11), look(12))
+    assert comparison.changed is responded
+    assert bool(comparison.changed_regions) is responded

@@ -47,6 +47,9 @@ LAUNCHER_LIKENESS = 0.9
 _CRASH = re.compile(r"(has\s*st[o0]pp|keeps\s*st[o0]pp|unfortunately)", re.IGNORECASE)
 _ANR = re.compile(r"(isn.?t responding|not responding)", re.IGNORECASE)
 _DIGITS = re.compile(r"\d")
+# a time of day as a clock shows it (OCR may read the colon as a dot); it ticks with no operation
+_CLOCK_TEXT = re.compile(r"^\s*\d{1,2}\s*[:.]\s*\d{2}\s*$")
+CLOCK_SHARE = 0.3  # a changed region this much inside a clock's text is the clock ticking
 
 
 @dataclass(frozen=True)
@@ -128,6 +131,16 @@ def region_likeness(reference: NDArray[np.uint8], other: NDArray[np.uint8], box:
     if flat_template or flat_search:
         return 1.0 if flat_template and flat_search else 0.0
     return float(cv2.matchTemplate(search, template, cv2.TM_CCOEFF_NORMED).max())
+
+
+def _clock_ticking(region: ScreenBox, clocks: list[ScreenBox]) -> bool:
+    """Whether a changed region is mostly a clock's text (the comparator's cells are coarser)."""
+    for clock in clocks:
+        ix = max(0.0, min(region.x1, clock.x1) - max(region.x0, clock.x0))
+        iy = max(0.0, min(region.y1, clock.y1) - max(region.y0, clock.y0))
+        if ix * iy >= CLOCK_SHARE * region.area:
+            return True
+    return False
 
 
 def screen_thumbnail(rectified: NDArray[np.uint8]) -> NDArray[np.float32]:
@@ -229,11 +242,15 @@ class Eyes:
 
         Without a screen in one of the photos nothing can be told: that is no evidence of a response
         (the step's outcome says the screen was lost). Changes confined to the status bar band (the
-        clock ticking, the battery draining) happen with or without an operation: not a response."""
+        clock ticking, the battery draining) happen with or without an operation: not a response;
+        nor do changes confined to a clock elsewhere (a launcher's big clock)."""
         if before.rectified is None or after.rectified is None:
             return Comparison(False, 0.0, ())
         comparison = compare_screens(before.rectified, after.rectified, self.compare_config)
-        regions = tuple(r for r in comparison.changed_regions if r.y1 > STATUS_BAND)
+        clocks = [w.box for w in (*before.widgets, *after.widgets) if _CLOCK_TEXT.match(w.text)]
+        regions = tuple(
+            r for r in comparison.changed_regions if r.y1 > STATUS_BAND and not _clock_ticking(r, clocks)
+        )
         if comparison.changed and not regions and comparison.changed_regions:
             return Comparison(False, comparison.similarity, ())
         return Comparison(comparison.changed, comparison.similarity, regions)
