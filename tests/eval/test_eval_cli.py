@@ -12,6 +12,7 @@ from robotest.analyzer.metrics import coverage_over_time
 from robotest.analyzer.session import load_session
 from robotest.cli import app
 from robotest.datasets.manifest import read_manifest
+from robotest.eval.session_eval import touch_travel
 
 pytestmark = pytest.mark.slow
 
@@ -37,11 +38,14 @@ def test_eval_writes_a_table_that_agrees_with_the_sessions(tmp_path: Path) -> No
         assert entry.strategy == strategy and entry.status == "done"
         row = rows[approach]
         assert row["sessions"] == 1 and row["steps_mean"] == 3
-        coverage = coverage_over_time(load_session(datasets / name / entry.path))
+        log = load_session(datasets / name / entry.path)
+        coverage = coverage_over_time(log)
         assert coverage is not None
         assert row["line_pct"] == pytest.approx(100 * coverage.lines.last)
         assert row["branch_pct"] == pytest.approx(100 * coverage.branches.last)
-        assert row["travel_mm"] == pytest.approx(entry.travel_mm, abs=0.01)
+        assert row["arm_travel_mm"] == pytest.approx(entry.travel_mm, abs=0.01)  # the recorder's own
+        assert row["travel_mm"] == pytest.approx(touch_travel(log)[-1])
+        assert 0 < row["travel_mm"] < row["arm_travel_mm"]
         assert row["paper"]["line_pct"] > 0
     assert rows["VTest"]["compat"] is None and rows["RoboTest-Center"]["compat"] is not None
     relatives = {(r["subject"], r["baseline"], r["metric"], r["budget"]): r for r in data["relatives"]}

@@ -5,8 +5,10 @@ from __future__ import annotations
 from dataclasses import replace
 from pathlib import Path
 
+import pytest
+
 from robotest.analyzer.session import SessionLog
-from robotest.eval.session_eval import compat_truth, crash_truth, first_steps
+from robotest.eval.session_eval import compat_truth, crash_truth, first_steps, touch_travel
 from robotest.schema import messages as msg
 from robotest.schema.session import SessionMetadata
 
@@ -121,3 +123,13 @@ def test_crash_truth_names_the_widget_whose_operation_crashed_the_app() -> None:
     crashed = msg.SimTruth(2_500, "crash_dialog", True, False, (), 12, 100, 2, 50)
     log = replace(log, truth={**log.truth, "dut": (log.truth["dut"][0], crashed, log.truth["dut"][2])})
     assert crash_truth(log) == ("home/products[0]",)  # step 2 starts on the crash dialog: not counted
+
+
+def test_touch_travel_is_the_path_from_touch_to_touch_on_the_device_under_test() -> None:
+    mm = 720 / 64.0  # phone-notch: 720 px across 64 mm
+    tap = op(1, 10_000, 90, 450)
+    move = op(2, 20_000, 90 + 30 * mm, 450 + 40 * mm)  # 50 mm from the first
+    slide = replace(op(3, 40_000, 90 + 30 * mm, 450 + 40 * mm, "slide"), y2=(450 + 60 * mm) / 1560)
+    on_reference = replace(op(3, 30_000, 700, 1500), strategy="recovery", strategy_state='{"role": "ref"}')
+    log = replace(session((tap, move, slide)), operations=(tap, move, on_reference, slide))
+    assert touch_travel(log) == pytest.approx((0.0, 50.0, 70.0))  # the slide's 20 mm stroke

@@ -22,7 +22,7 @@ def ev(
         steps=4, clock_s=40.0, line=0.2, branch=0.1,
         line_by_step=(0.05, 0.1, 0.15, 0.2), branch_by_step=(0.0, 0.05, 0.1, 0.1),
         travel_by_step=(100.0, 200.0, 300.0, 400.0), crash_keys=(), compat_keys=(), crash_truth=(),
-        travel_mm=400.0,
+        travel_mm=400.0, arm_travel_mm=1000.0,
         compat=NO_COMPAT, phases_mean_ms={}, phases_median_ms={},
     )  # fmt: skip
     return replace(base, **f)  # type: ignore[arg-type]
@@ -58,9 +58,10 @@ def test_rows_average_coverage_and_count_distinct_bugs_per_app() -> None:
     assert center.line_pct == pytest.approx(100 * (0.2 + 0.4 + 0.2) / 3)
     assert center.crash == 3 and center.compat == 1
     assert center.crash_injected == 1  # the analyzer's two keys in shopping are one injected bug
-    assert center.travel_mm == pytest.approx(400.0)
+    assert center.travel_mm == pytest.approx(400.0) and center.arm_travel_mm == pytest.approx(1000.0)
     monkey = table.row("Monkey", BUDGET_STEPS)
     assert monkey is not None and monkey.compat is None and monkey.travel_mm is None  # "-" and "N/A"
+    assert monkey.arm_travel_mm is None
     assert table.row("RoboTest-Center", BUDGET_TIME) is None
 
 

@@ -284,6 +284,7 @@ def _session_json(e: SessionEval) -> dict[str, Any]:
         "crash_bugs": len(e.crash_keys),
         "compat_bugs": len(e.compat_keys),
         "travel_mm": round(e.travel_mm, 1),
+        "arm_travel_mm": round(e.arm_travel_mm, 1),
         "compat_truth": asdict(e.compat),
         "phases_median_ms": {k: round(v, 1) for k, v in e.phases_median_ms.items()},
     }

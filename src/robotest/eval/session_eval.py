@@ -25,7 +25,7 @@ from numpy.typing import NDArray
 
 from robotest.analyzer.analysis import AnalyzeConfig, analyze_log
 from robotest.analyzer.metrics import PHASES, VisibleArea, visible_area
-from robotest.analyzer.session import SessionLog, load_session
+from robotest.analyzer.session import SessionLog, load_session, operation_role
 from robotest.errors import AnalyzerError
 from robotest.schema import messages as msg
 from robotest.schema.topics import ROLE_DUT, ROLE_REF
@@ -68,11 +68,12 @@ class SessionEval:
     branch: float
     line_by_step: tuple[float, ...]  # coverage after each step of the device under test
     branch_by_step: tuple[float, ...]
-    travel_by_step: tuple[float, ...]  # cumulative travel after each step (mm)
+    travel_by_step: tuple[float, ...]  # cumulative touch travel after each step (mm, see touch_travel)
     crash_keys: tuple[str, ...]
     compat_keys: tuple[str, ...]
     crash_truth: tuple[str, ...]  # injected crash bugs hit, from the simulator's truth
-    travel_mm: float
+    travel_mm: float  # touch travel: the paper's movement distance (see touch_travel)
+    arm_travel_mm: float  # the arm's whole stylus path on the device under test (lifts, retreats)
     compat: CompatTruth
     phases_mean_ms: dict[str, float]
     phases_median_ms: dict[str, float]
@@ -234,8 +235,8 @@ def crash_truth(log: SessionLog) -> tuple[str, ...]:
     return tuple(sorted(hit))
 
 
-def _per_step(log: SessionLog) -> tuple[tuple[float, ...], tuple[float, ...], tuple[float, ...]]:
-    """Line and branch coverage, and travel, after each step of the device under test."""
+def _per_step(log: SessionLog) -> tuple[tuple[float, ...], tuple[float, ...]]:
+    """Line and branch coverage after each step of the device under test."""
     steps = log.steps.get(ROLE_DUT, ())
     truth = log.truth.get(ROLE_DUT, ())
     stamps = [t.stamp_ns for t in truth]
@@ -244,7 +245,42 @@ def _per_step(log: SessionLog) -> tuple[tuple[float, ...], tuple[float, ...], tu
         t = _truth_before(truth, stamps, step.stamp_ns)
         lines.append(t.lines_covered / t.lines_total if t is not None and t.lines_total else 0.0)
         branches.append(t.branches_covered / t.branches_total if t is not None and t.branches_total else 0.0)
-    return tuple(lines), tuple(branches), tuple(s.travel_mm for s in steps)
+    return tuple(lines), tuple(branches)
+
+
+def touch_travel(log: SessionLog) -> tuple[float, ...]:
+    """Cumulative touch travel after each step of the device under test, in mm on its glass: the
+    distance from each operation's touch (a slide's end) to the next one's, plus each slide's own
+    stroke, over every operation on that device (the strategy's and the recovery's).
+
+    This is the paper's movement distance: its Table 1 has 5-8 mm per operation, which leaves no
+    room for the lift, the swing between the devices or the retreat out of the camera's view that
+    our arm's whole path (``StepResult.travel_mm``) includes; those are the same for every
+    strategy, and only the touch-to-touch part is what a strategy chooses."""
+    profile = log.metadata.devices.get(ROLE_DUT, "")
+    area = visible_area(profile)
+    steps = log.steps.get(ROLE_DUT, ())
+    if area is None:
+        raise AnalyzerError(
+            f"touch travel needs a bundled device profile, the device under test is {profile!r}"
+        )
+    from robotest.sim.profiles import load_profile  # evaluation only: the simulator's own facts
+
+    px_per_mm = load_profile(profile).px_per_mm
+    ops = [op for op in log.operations if operation_role(op) in (None, ROLE_DUT)]
+    out: list[float] = []
+    total, last, index = 0.0, None, 0
+    for step in steps:
+        while index < len(ops) and ops[index].stamp_ns < step.stamp_ns:
+            op = ops[index]
+            start = np.array(_to_px(area, op.x, op.y)) / px_per_mm
+            end = np.array(_to_px(area, op.x2, op.y2)) / px_per_mm
+            total += float(np.linalg.norm(end - start))
+            if last is not None:
+                total += float(np.linalg.norm(start - last))
+            last, index = end, index + 1
+        out.append(total)
+    return tuple(out)
 
 
 def _phase_means_ms(steps: Sequence[msg.StepResult]) -> dict[str, float]:
@@ -285,7 +321,8 @@ def evaluate_session(
     if max_steps is not None:
         log = first_steps(log, max_steps)
     analysis = analyze_log(log, AnalyzeConfig())
-    lines, branches, travel = _per_step(log)
+    lines, branches = _per_step(log)
+    travel = touch_travel(log)
     truth = log.truth.get(ROLE_DUT, ())
     final = truth[-1] if truth else None
     dut_steps = log.steps.get(ROLE_DUT, ())
@@ -309,7 +346,8 @@ def evaluate_session(
         crash_keys=tuple(sorted(c.key for c in analysis.crashes)),
         compat_keys=tuple(sorted(c.key for c in analysis.compat)),
         crash_truth=crash_truth(log),
-        travel_mm=dut_steps[-1].travel_mm if dut_steps else 0.0,
+        travel_mm=travel[-1] if travel else 0.0,
+        arm_travel_mm=dut_steps[-1].travel_mm if dut_steps else 0.0,
         compat=compat_truth(log, [c.steps for c in analysis.compat]),
         phases_mean_ms=_phase_means_ms(dut_steps),
         phases_median_ms=dict(analysis.phases_ms.get(ROLE_DUT, {})),

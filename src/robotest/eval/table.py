@@ -38,9 +38,10 @@ class Row:
     branch_pct: float
     crash: int  # distinct: per app the union over repeats, summed over apps
     compat: int | None  # None when the approach has no reference device
-    travel_mm: float | None  # mean per session; None without an arm
+    travel_mm: float | None  # touch travel, mean per session; None without an arm
     compat_seeded: int | None = None  # distinct seeded compatibility bugs found (simulator truth)
     crash_injected: int = 0  # distinct injected crash bugs hit (simulator truth)
+    arm_travel_mm: float | None = None  # the arm's whole stylus path, mean per session
 
 
 @dataclass(frozen=True)
@@ -111,6 +112,7 @@ def make_rows(evals: Sequence[SessionEval], budget_values: Mapping[str, str]) ->
                     statistics.fmean(e.travel_mm for e in group) if has_arm else None,
                     _distinct_seeded(group) if approach.mirrored else None,
                     len({(e.app, bug) for e in group for bug in e.crash_truth}),
+                    statistics.fmean(e.arm_travel_mm for e in group) if has_arm else None,
                 )
             )
     return rows
@@ -294,7 +296,7 @@ def table_lines(table: Table) -> list[list[str]]:
         if p is None:  # our own approach: not in the paper
             out.append([r.approach, r.budget, r.budget_value, str(r.sessions), f"{r.steps_mean:.0f}",
                         f"{r.line_pct:.2f}", f"{r.branch_pct:.2f}", f"{r.crash} [{r.crash_injected}]",
-                        _compat_cell(r), _fmt(r.travel_mm, 0)])  # fmt: skip
+                        _compat_cell(r), _fmt(r.travel_mm, 0), _fmt(r.arm_travel_mm, 0)])  # fmt: skip
             continue
         out.append(
             [
@@ -308,6 +310,7 @@ def table_lines(table: Table) -> list[list[str]]:
                 f"{r.crash} [{r.crash_injected}] ({p.crash})",
                 f"{_compat_cell(r)} ({'-' if p.compat is None else p.compat})",
                 f"{_fmt(r.travel_mm, 0)} ({_fmt(p.travel_mm)})",
+                _fmt(r.arm_travel_mm, 0),
             ]
         )
     return out
@@ -323,7 +326,8 @@ TABLE_HEADER = (
     "branch % (paper)",
     "crash bugs [injected hit] (paper)",
     "compat bugs [seeded found] (paper)",
-    "travel mm (paper)",
+    "touch travel mm (paper)",
+    "arm path mm",
 )
 
 
@@ -354,7 +358,11 @@ def render_markdown(
         "Coverage: mean over sessions of the final line/branch coverage (simulator truth). Bugs: distinct "
         "per app over the repeats (the analyzer's deduplication), summed over apps; in brackets, from the "
         "simulator's truth, the distinct injected crash bugs hit and the seeded compatibility bugs "
-        "the reports cover. Travel: mean total stylus travel per session.",
+        "the reports cover. Touch travel (the paper's movement distance, and the travel compared "
+        "below): mean per session of the distance from each touch on the device under test to the "
+        "next, slides' strokes included. Arm path: mean per session of the arm's whole stylus path "
+        "on that device, with the lifts and the retreats out of the camera's view after every "
+        "operation, which no strategy shortens.",
         "",
         "## Relative differences quoted by the paper",
         "",
