@@ -132,3 +132,26 @@ def test_without_probing_only_the_strategy_decides(tmp_path: Path) -> None:
         params=RecordParams(probe_reference_only=False),
     )
     assert {strategy for *_, strategy in decisions(path)} <= {"pop-center", msg.RECOVERY_STRATEGY}
+
+
+def test_an_unread_app_label_is_found_on_the_launcher_by_trying_its_icons(tmp_path: Path) -> None:
+    # a label OCR can never read (here: one not on the screen at all) leaves only the icon's look
+    path = session(tmp_path, "unread.mcap", app_label="Qzxv", budget=Budget(steps=1))
+    with SessionReader(path) as reader:
+        learned = [e for e in reader.records(topics.EVENTS, msg.Event) if e.kind == "launcher_learned"]
+        recovery = [
+            (o.step, o.kind)
+            for o in reader.records(topics.OPERATION, msg.Operation)
+            if o.strategy == "recovery"
+        ]
+        explored = next(
+            o for o in reader.records(topics.OPERATION, msg.Operation) if o.strategy != "recovery"
+        )
+        shown = [
+            t.screen_id
+            for t in reader.records(topics.sim_truth("dut"), msg.SimTruth)
+            if t.stamp_ns < explored.stamp_ns
+        ]  # truth, for the test's judgement only
+    assert len(learned) == 1 and "found by trying" in learned[0].message
+    assert recovery[:2] == [(0, "home"), (0, "click")]  # home, then the icon that reopened the app
+    assert shown[-1] != "launcher"  # the exploration starts in the app again

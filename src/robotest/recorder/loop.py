@@ -42,7 +42,16 @@ from robotest.explore.base import Observation, Strategy
 from robotest.explore.operations import Decision, OperationKind, applicable_operations
 from robotest.geometry import DeskPoint, ScreenBox, ScreenPoint
 from robotest.perception.types import Widget, WidgetKind
-from robotest.recorder.eyes import STATUS_BAND, Eyes, Look, ScreenKind, region_likeness, screens_agree
+from robotest.recorder.eyes import (
+    STATUS_BAND,
+    Eyes,
+    Look,
+    ScreenKind,
+    region_likeness,
+    screen_thumbnail,
+    screens_agree,
+    thumbnail_likeness,
+)
 from robotest.recorder.occlusion import CameraView
 from robotest.recorder.rig import Rig, Station
 from robotest.recorder.settle import SettleDetector, SettleParams, SharpnessGate, sharpness
@@ -59,6 +68,8 @@ RESYNC_AFTER = 2  # steps the mirrored devices may show different screens before
 RESYNC_TRIES = 2  # back presses on the reference per time apart
 DIALOG_BUTTONS_BELOW = 0.2  # of the screen height: how far below a dialog's title its buttons may lie
 UNCHANGED_BEFORE_FROZEN = 6  # consecutive operations without any response before the app counts as frozen
+MAX_ICON_TRIES = 12  # launcher icons tried when the app's label cannot be read on it
+APP_LIKENESS = 0.9  # thumbnail likeness of the app's screen reopened to its photo before home was pressed
 
 
 @dataclass(frozen=True)
@@ -427,16 +438,49 @@ class Recorder:
         app = self._require_look(state)
         self._perform_recovery(0, role, Decision(OperationKind.HOME, motions.NavigationLayout().home))
         home = self._require_look(state)
+        if not state.eyes.compare(app, home).changed:
+            return
         label = self.app_label.lower()
         icon = _widget_reading(home.widgets, (label,))
-        if icon is None or not state.eyes.compare(app, home).changed:
-            return
-        state.eyes.learn_launcher(home, icon.box.center)
-        self._event(
-            self.rig.clock.now_ns(), 0, "launcher_learned", "pressed home to learn the launcher", role=role
-        )
-        if not self._tap_text(0, role, home, (label,)):
-            raise RecorderError(f"the launcher of {role!r} shows no icon labelled {self.app_label!r}")
+        if icon is not None:
+            state.eyes.learn_launcher(home, icon.box.center)
+            how = "pressed home to learn the launcher"
+            if not self._tap_text(0, role, home, (label,)):
+                raise RecorderError(f"the launcher of {role!r} shows no icon labelled {self.app_label!r}")
+        else:
+            # OCR did not read the label: the app's icon is the one that brings its screen back
+            icon = self._find_app_icon(state, app, home)
+            if icon is None:
+                raise RecorderError(
+                    f"on the launcher of {role!r} no icon is labelled {self.app_label!r} as read, and "
+                    f"none of its {MAX_ICON_TRIES} most central icons reopened the app; check the app "
+                    "label (--app-label), the lighting on the screen, or place the app's icon on the "
+                    "first launcher page"
+                )
+            state.eyes.learn_launcher(home, icon.box.center)
+            how = "pressed home to learn the launcher; its label unread, the app's icon was found by trying"
+        self._event(self.rig.clock.now_ns(), 0, "launcher_learned", how, role=role)
+
+    def _find_app_icon(self, state: _StationState, app: Look, home: Look) -> Widget | None:
+        """Tap the launcher's icons, the most central first, until one opens a screen that looks
+        like the app's as photographed before home was pressed; after another, press home again.
+        Leaves the app open when it returns the icon."""
+        if app.rectified is None:
+            return None
+        role = state.station.role
+        wanted = screen_thumbnail(app.rectified)
+        icons = [w for w in home.widgets if w.box.y0 > STATUS_BAND and w.kind is not WidgetKind.TEXT]
+        icons.sort(key=lambda w: math.hypot(w.box.center.x - 0.5, w.box.center.y - 0.5))
+        for icon in icons[:MAX_ICON_TRIES]:
+            self._perform_recovery(0, role, Decision(OperationKind.CLICK, icon.box.center, None, icon))
+            opened = self._require_look(state)
+            if opened.rectified is not None:
+                likeness = thumbnail_likeness(wanted, screen_thumbnail(opened.rectified))
+                if likeness >= APP_LIKENESS:
+                    return icon
+            if state.eyes.compare(home, opened).changed:
+                self._perform_recovery(0, role, Decision(OperationKind.HOME, motions.NavigationLayout().home))
+        return None
 
     def _probe_frozen(self, step: int, state: _StationState, look: Look) -> bool:
         """Many operations in a row changed nothing: a dead end, or a frozen app? Back tells them apart —
