@@ -13,10 +13,13 @@ from robotest.errors import CameraError
 
 @dataclass(frozen=True)
 class Frame:
-    """One photo: BGR uint8, HxWx3, with the session-clock time of its exposure."""
+    """One photo: BGR uint8, HxWx3, with the session-clock time of its exposure, and the JPEG the
+    camera delivered it as (a webcam's MJPEG, the simulator's), if any: logged as it came, it is the
+    very photo perception saw, not a second generation of compression."""
 
     image: NDArray[np.uint8]
     stamp_ns: int
+    encoded: bytes | None = None
 
     def __post_init__(self) -> None:
         if self.image.dtype != np.uint8 or self.image.ndim != 3 or self.image.shape[2] != 3:

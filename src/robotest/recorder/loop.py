@@ -714,7 +714,8 @@ class Recorder:
             frame, logged = self._shoot(state, exposures)
         state.sharpness.remember(sharpness(frame.image, region))
         # Perceive the photo as logged (JPEG), so that the analyzer re-perceiving the log sees the same.
-        look = self._perceive(state, Frame(decode_jpeg(logged), frame.stamp_ns))
+        as_logged = frame if frame.encoded == logged else Frame(decode_jpeg(logged), frame.stamp_ns, logged)
+        look = self._perceive(state, as_logged)
         state.look = look
         self.sink.detection(role, frame.stamp_ns, look.detection)
         self.sink.widgets(role, frame.stamp_ns, look.widgets, look.fingerprint)

@@ -48,10 +48,11 @@ class SessionSink:
         self._camera_info_logged: set[str] = set()
 
     def frame(self, role: str, frame: Frame, calibration: CameraCalibration) -> bytes:
-        """Log a photo; returns the JPEG bytes written, so what is perceived is what the log holds."""
+        """Log a photo (as the camera's own JPEG if it delivered one); returns the JPEG bytes written,
+        so what is perceived is what the log holds."""
         if role not in self._camera_info_logged:
             self.camera_info(role, frame.stamp_ns, calibration)
-        data = encode_jpeg(frame.image)
+        data = frame.encoded if frame.encoded is not None else encode_jpeg(frame.image)
         record = msg.CompressedImage(frame.stamp_ns, f"{role}_camera", data)
         self.writer.write(topics.camera_image(role), record, frame.stamp_ns)
         return data

@@ -378,6 +378,10 @@ class PhotoPipeline:
 
     def finish(self, canvas: ImageU8) -> ImageU8:
         """Distort the undistorted ``canvas`` into the photo and degrade it like the sensor would."""
+        return decode_photo(self.finish_encoded(canvas))
+
+    def finish_encoded(self, canvas: ImageU8) -> bytes:
+        """:meth:`finish`, as the JPEG the webcam delivers."""
         photo, spare = self._buffers
         cv2.remap(
             canvas,
@@ -403,15 +407,15 @@ class PhotoPipeline:
             h, w = self.intrinsics.height, self.intrinsics.width
             cv2.add(photo, self._noise_pos[dy : dy + h, dx : dx + w], dst=photo)
             cv2.subtract(photo, self._noise_neg[dy : dy + h, dx : dx + w], dst=photo)
-        return jpeg_round_trip(photo, fx.jpeg_quality)
+        ok, buf = cv2.imencode(".jpg", photo, [cv2.IMWRITE_JPEG_QUALITY, fx.jpeg_quality])
+        if not ok:
+            raise ConfigError(f"JPEG encoding failed at quality {fx.jpeg_quality}")
+        return bytes(buf.tobytes())
 
 
-def jpeg_round_trip(image: ImageU8, quality: int) -> ImageU8:
-    """What a webcam delivers: the image JPEG-encoded at ``quality`` and decoded again."""
-    ok, buf = cv2.imencode(".jpg", image, [cv2.IMWRITE_JPEG_QUALITY, quality])
-    if not ok:
-        raise ConfigError(f"JPEG encoding failed at quality {quality}")
-    return np.asarray(cv2.imdecode(buf, cv2.IMREAD_COLOR), dtype=np.uint8)
+def decode_photo(data: bytes) -> ImageU8:
+    """A webcam's JPEG as the BGR image a program reads from it."""
+    return np.asarray(cv2.imdecode(np.frombuffer(data, np.uint8), cv2.IMREAD_COLOR), dtype=np.uint8)
 
 
 def _vignette_image(intrinsics: Intrinsics, strength: float) -> ImageU8 | None:

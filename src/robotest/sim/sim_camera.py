@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from robotest.camera.base import Camera, Frame
 from robotest.errors import CameraError
+from robotest.sim.camera_model import decode_photo
 from robotest.sim.world import SimWorld
 
 DEFAULT_EXPOSURE_NS = 33_333_333  # a 30 fps webcam
@@ -39,9 +40,9 @@ class SimCamera(Camera):
             raise CameraError(f"camera {self.name!r} is closed; open a new SimCamera to take photos")
         clock = self._world.clock
         mid = clock.now_ns() + self._exposure_ns // 2
-        image = self._world.photograph(self._role, mid)
+        encoded = self._world.photograph(self._role, mid)
         clock.advance_ns(self._exposure_ns)
-        return Frame(image=image, stamp_ns=mid)
+        return Frame(image=decode_photo(encoded), stamp_ns=mid, encoded=encoded)
 
     def close(self) -> None:
         self._closed = True

@@ -116,7 +116,8 @@ class _Station:
         w, h = self.frame.geometry.resolution_px
         return self._project_panel(np.array([[0, 0], [w, 0], [w, h], [0, h]], dtype=np.float64))
 
-    def render(self, panel_image: ImageU8, arm_points: Sequence[DeskPoint] | None) -> ImageU8:
+    def render(self, panel_image: ImageU8, arm_points: Sequence[DeskPoint] | None) -> bytes:
+        """The station's webcam photo (JPEG) of the panel showing ``panel_image``, the arm posed so."""
         w, h = self.frame.geometry.resolution_px
         if panel_image.shape != (h, w, 3) or panel_image.dtype != np.uint8:
             raise DeviceError(
@@ -154,7 +155,7 @@ class _Station:
             cv2.add(roi, blob, dst=roi)
         if arm_points:
             _draw_arm(canvas, self.intrinsics, self.pose, self.to_canvas, arm_points)
-        return self.pipeline.finish(canvas)
+        return self.pipeline.finish_encoded(canvas)
 
 
 def _glare_image(
@@ -308,8 +309,9 @@ class SimWorld:
             self._devices[role].advance_to(now_ns)
             self._device_now[role] = now_ns
 
-    def photograph(self, role: str, at_ns: int) -> ImageU8:
-        """The photo ``role``'s camera takes of the scene as it is at ``at_ns`` (devices advanced to it)."""
+    def photograph(self, role: str, at_ns: int) -> bytes:
+        """The photo (JPEG) ``role``'s camera takes of the scene as it is at ``at_ns`` (devices
+        advanced to it)."""
         station = self._station(role)
         self.advance_devices(at_ns)
         arm = list(self._arm_pose()) if self._arm_pose is not None else None
