@@ -192,8 +192,11 @@ class Recorder:
 
     def run(self, budget: Budget, on_step: Callable[[Progress], None] | None = None) -> Progress:
         """Explore until the budget is spent or a stop is requested (Ctrl-C, SIGTERM)."""
-        for role in self.states:
+        for role, state in self.states.items():
             self._observe(role, step=0)
+            if self.strategy.arm_kind != "none" and self._retreat(state) > 0:
+                # calibrating the other device left the arm in this camera's picture
+                self._observe(role, step=0)
         for state in self.states.values():
             self._learn_launcher(state)
         step = 0
