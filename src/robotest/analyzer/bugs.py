@@ -40,14 +40,6 @@ class PathStep:
     def of(op: msg.Operation) -> PathStep:
         return PathStep(op.step, op.kind, op.x, op.y, op.target.text if op.target is not None else "")
 
-    @property
-    def signature(self) -> str:
-        """What makes two operations 'the same' for deduplication: kind and target (text or place)."""
-        if self.target_text.strip():
-            return f"{self.kind}:{self.target_text.strip().lower()}"
-        gx, gy = round(self.x / POSITION_GRID), round(self.y / POSITION_GRID)
-        return f"{self.kind}@{gx},{gy}"
-
 
 @dataclass(frozen=True)
 class CrashBug:
