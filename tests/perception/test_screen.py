@@ -2,6 +2,7 @@ from __future__ import annotations
 
 import math
 
+import cv2
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -12,14 +13,17 @@ from robotest.perception.calibration import Undistorter
 from robotest.perception.screen import (
     ScreenConfig,
     ScreenTracker,
+    _value_float,
     camera_to_screen,
     detect_screen,
+    follow_ring,
     polygon_area,
     rectify,
     reduce_to_quad,
+    ring_of,
     screen_to_camera,
 )
-from tests.perception.synth import Photo, photograph, render_gui
+from tests.perception.synth import Gui, Photo, photograph, render_gui
 
 
 def corner_errors(photo: Photo, corners: tuple[tuple[float, float], ...]) -> np.ndarray:
@@ -124,6 +128,85 @@ def test_tracker_follows_a_moving_screen_and_keeps_up(light_photo: Photo) -> Non
     assert not lost.found and tracker.lost_frames == 1
 
 
+def _rephotographed(image: np.ndarray, seed: int, shift: tuple[float, float] = (0.0, 0.0)) -> np.ndarray:
+    """The same scene again: fresh sensor noise, the device (and the desk) moved by ``shift`` px."""
+    moved = cv2.warpAffine(
+        image,
+        np.array([[1, 0, shift[0]], [0, 1, shift[1]]], np.float64),
+        image.shape[1::-1],
+        flags=cv2.INTER_LINEAR,
+        borderMode=cv2.BORDER_REPLICATE,
+    )
+    noise = np.random.default_rng(seed).normal(0, 3, image.shape)
+    return np.asarray(np.clip(moved + noise, 0, 255), np.uint8)
+
+
+def test_tracker_keeps_the_quad_of_a_still_device_even_if_its_edges_fail(light_photo: Photo) -> None:
+    undistorted = Undistorter(light_photo.calibration).undistort(light_photo.raw)
+    # an inlier fraction no refinement reaches: only the surroundings can keep the quad
+    tracker = ScreenTracker(min_inlier_fraction=1.01)
+    first = tracker.update(undistorted)
+    assert first.found
+    for seed in range(3):
+        again = tracker.update(_rephotographed(undistorted, seed))
+        assert again.found and again.rectified_size == first.rectified_size
+        assert np.abs(np.asarray(again.corners_px) - np.asarray(first.corners_px)).max() < 0.3
+
+
+def test_tracker_follows_a_small_move_by_the_surroundings(light_photo: Photo) -> None:
+    undistorted = Undistorter(light_photo.calibration).undistort(light_photo.raw)
+    tracker = ScreenTracker(min_inlier_fraction=1.01)
+    first = np.asarray(tracker.update(undistorted).corners_px)
+    shift = np.array([1.5, -1.0])
+    moved = tracker.update(_rephotographed(undistorted, 5, (1.5, -1.0)))
+    assert moved.found
+    assert np.linalg.norm(np.asarray(moved.corners_px) - (first + shift), axis=1).max() < 0.5
+
+
+def test_tracker_redetects_a_device_moved_far(light_photo: Photo) -> None:
+    undistorted = Undistorter(light_photo.calibration).undistort(light_photo.raw)
+    tracker = ScreenTracker()
+    first = np.asarray(tracker.update(undistorted).corners_px)
+    far = tracker.update(_rephotographed(undistorted, 6, (40.0, 25.0)))
+    assert far.found
+    assert np.linalg.norm(np.asarray(far.corners_px) - (first + np.array([40.0, 25.0])), axis=1).max() < 2.0
+
+
+def test_follow_ring_refuses_changed_surroundings(light_photo: Photo, dark_gui: Gui) -> None:
+    undistorted = Undistorter(light_photo.calibration).undistort(light_photo.raw)
+    quad = np.asarray(detect_screen(undistorted).corners_px, np.float64)
+    value = _value_float(undistorted)
+    ring = ring_of(value, quad, 48)
+    followed = follow_ring(_value_float(_rephotographed(undistorted, 1)), quad, ring, 48, 8.0)
+    assert followed is not None and np.abs(followed - quad).max() < 0.3
+    # another scene (another desk, pose and device) around the same quad
+    other = photograph(dark_gui.image, seed=30)
+    other_value = _value_float(Undistorter(other.calibration).undistort(other.raw))
+    assert follow_ring(other_value, quad, ring, 48, 8.0) is None
+
+
+def _paint_outside(image: np.ndarray, quad: np.ndarray, side: int) -> np.ndarray:
+    """A bright bar along the outside of one side (light spilling over, an object laid against it)."""
+    a, b = quad[side], quad[(side + 1) % 4]
+    tangent = (b - a) / np.linalg.norm(b - a)
+    normal = np.array([tangent[1], -tangent[0]])
+    bar = np.array([a + 2 * normal, b + 2 * normal, b + 7 * normal, a + 7 * normal])
+    out = image.copy()
+    cv2.fillConvexPoly(out, np.round(bar).astype(np.int32), (255, 255, 255))
+    return out
+
+
+def test_follow_ring_keeps_a_rigid_device_when_one_side_changes(light_photo: Photo) -> None:
+    undistorted = Undistorter(light_photo.calibration).undistort(light_photo.raw)
+    quad = np.asarray(detect_screen(undistorted).corners_px, np.float64)
+    ring = ring_of(_value_float(undistorted), quad, 48)
+    one = _value_float(_paint_outside(_rephotographed(undistorted, 2), quad, 1))
+    followed = follow_ring(one, quad, ring, 48, 8.0)
+    assert followed is not None and np.abs(followed - quad).max() < 0.3
+    two = _value_float(_paint_outside(_paint_outside(undistorted, quad, 1), quad, 2))
+    assert follow_ring(two, quad, ring, 48, 8.0) is None
+
+
 def test_reduce_to_quad_restores_a_cut_corner() -> None:
     rect = np.array([[0, 0], [100, 0], [100, 60], [0, 60]], float)
     cut = np.array([[0, 0], [80, 0], [100, 15], [100, 60], [0, 60]], float)
@@ -155,3 +238,8 @@ def test_screen_and_camera_maps_invert(
     assert np.allclose(corners, [[0, 0], [1, 0], [1, 1], [0, 1]], atol=1e-6)
     back = camera_to_screen(detection, screen_to_camera(detection, np.array([[u, v]])))
     assert np.allclose(back, [[u, v]], atol=1e-6)
+
+
+def test_tracker_refuses_a_non_positive_ring_tolerance() -> None:
+    with pytest.raises(PerceptionError, match="ring_tolerance"):
+        ScreenTracker(ring_tolerance=0.0)

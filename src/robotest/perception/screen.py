@@ -1338,35 +1338,128 @@ def screen_to_camera(detection: ScreenDetection, points: NDArray[np.float64]) ->
     return np.asarray(cv2.perspectiveTransform(pts, inverse).reshape(-1, 2), dtype=np.float64)
 
 
+_RING_SHIFTS = np.arange(-3.0, 3.01, 0.25)  # px a side may move between two frames for the ring to follow
+
+
+@dataclass(frozen=True, slots=True)
+class _Ring:
+    """What lies just outside each side of a quad in one frame (the bezel, the body's outline, the
+    desk): per side, the median brightness profile across the side at ``offsets`` px outward. The
+    screen's content is left out, so it does not change when the UI does."""
+
+    offsets: NDArray[np.float64]
+    profiles: NDArray[np.float32]  # 4 x offsets
+
+
+def _ring_offsets(quad: Quad) -> NDArray[np.float64]:
+    reach = max(12.0, 0.08 * math.sqrt(abs(polygon_area(quad))))
+    return np.arange(1.0, reach + 1e-6, 0.5)
+
+
+def _side_profile(
+    value_f: NDArray[np.float32], quad: Quad, side: int, offsets: NDArray[np.float64], samples: int
+) -> NDArray[np.float32]:
+    a, b = quad[side], quad[(side + 1) % 4]
+    _, _, _, prof = _profiles(value_f, a, b, offsets, samples)
+    # the median along the side: the arm or a glare spot over a part of it does not count
+    return np.asarray(np.median(prof, axis=0), dtype=np.float32)
+
+
+def ring_of(value_f: NDArray[np.float32], quad: Quad, samples: int) -> _Ring:
+    offsets = _ring_offsets(quad)
+    return _Ring(offsets, np.stack([_side_profile(value_f, quad, i, offsets, samples) for i in range(4)]))
+
+
+def follow_ring(
+    value_f: NDArray[np.float32], quad: Quad, ring: _Ring, samples: int, tolerance: float
+) -> Quad | None:
+    """``quad`` moved with what surrounds it: each side shifted along its normal (by at most 3 px) to
+    where the profile outside it matches the previous frame's ``ring`` within ``tolerance`` grey
+    levels (after a common change of exposure); the same quad if nothing moved. A device is rigid:
+    three sides that followed fix where the fourth is, so one side whose surroundings changed (the
+    arm over it, a new screen's light spilling onto a thin bezel) does not count. None if two sides
+    changed (the device moved further, turned, or is gone)."""
+    shifts: list[float | None] = []
+    for side in range(4):
+        best: tuple[float, float] | None = None
+        for shift in sorted(_RING_SHIFTS, key=abs):  # of equally good shifts, the smallest
+            diff = _side_profile(value_f, quad, side, ring.offsets + shift, samples) - ring.profiles[side]
+            exposure = float(np.median(diff))
+            residual = float(np.abs(diff - exposure).max())
+            if abs(exposure) <= 25.0 and (best is None or residual < best[0] - 0.5):
+                best = (residual, float(shift))
+        shifts.append(best[1] if best is not None and best[0] <= tolerance else None)
+    lost = [side for side, shift in enumerate(shifts) if shift is None]
+    if len(lost) > 1:
+        return None
+    # under a translation opposite sides move by opposite amounts along their outward normals
+    final = [
+        -(shifts[(side + 2) % 4] or 0.0) if shift is None else shift for side, shift in enumerate(shifts)
+    ]
+    if max(abs(v) for v in final) == 0.0:
+        return quad.copy()
+    moved = []
+    for side, shift in enumerate(final):
+        a, b = quad[side], quad[(side + 1) % 4]
+        tangent = (b - a) / float(np.linalg.norm(b - a))
+        normal = np.array([tangent[1], -tangent[0]])
+        moved.append(_SideFit((a + b) / 2 + shift * normal, tangent, 1.0, 0.0, shift))
+    return _intersect_fits(moved)
+
+
 @dataclass
 class ScreenTracker:
-    """Follows the screen across frames: refines from the previous quad (cheap), re-detects when the
-    refinement fails or the screen is lost. Keeps the orientation and the rectified size stable."""
+    """Follows the screen across frames. A device that barely moved keeps its quad: the surroundings
+    of each side (bezel, outline, desk) are matched against the last frame's, shifted a little if
+    they moved; otherwise the sides are refined from the last quad's edges; only when both fail is
+    the screen re-detected (which may pick another quad, so it is the last resort). Keeps the
+    orientation and the rectified size stable."""
 
     config: ScreenConfig = field(default_factory=ScreenConfig)
     up_scorer: UpScorer | None = None
     min_inlier_fraction: float = 0.45
+    ring_tolerance: float = 8.0  # grey levels the surroundings of a still device may differ by (noise)
     last: ScreenDetection | None = None  # last found detection
     lost_frames: int = 0
+    _ring: _Ring | None = field(default=None, repr=False)
+
+    def __post_init__(self) -> None:
+        if self.ring_tolerance <= 0:
+            raise PerceptionError(
+                f"ScreenTracker.ring_tolerance must be > 0 grey levels, got {self.ring_tolerance}"
+            )
 
     def update(self, image: BgrImage) -> ScreenDetection:
         bgr = as_bgr(image, "frame")
+        value_f = _value_float(bgr)
+        samples = self.config.side_samples
         if self.last is not None and self.last.found:
             previous = np.asarray(self.last.corners_px, np.float64)
+            followed = (
+                follow_ring(value_f, previous, self._ring, samples, self.ring_tolerance)
+                if self._ring is not None
+                else None
+            )
+            if followed is not None:
+                return self._keep(value_f, followed, self.last)
             # between two frames the device barely moves: the strongest edge near the last quad is
             # the screen's (a wider search would jump to the body's outline just outside)
-            refined = refine_quad(_value_float(bgr), previous, 3.0, self.config.side_samples, outermost=False)
+            refined = refine_quad(value_f, previous, 3.0, samples, outermost=False)
             if refined is not None and refined[1] >= self.min_inlier_fraction:
-                quad = refined[0]
-                detection = _build_detection(quad, self.config, self.last.score, self.last.rectified_size)
-                self.last, self.lost_frames = detection, 0
-                return detection
+                return self._keep(value_f, refined[0], self.last)
         detection = detect_screen(bgr, self.config, self.last, self.up_scorer)
         if detection.found:
             self.last, self.lost_frames = detection, 0
+            self._ring = ring_of(value_f, np.asarray(detection.corners_px, np.float64), samples)
         else:
             self.lost_frames += 1
         return detection
 
+    def _keep(self, value_f: NDArray[np.float32], quad: Quad, last: ScreenDetection) -> ScreenDetection:
+        detection = _build_detection(quad, self.config, last.score, last.rectified_size)
+        self.last, self.lost_frames = detection, 0
+        self._ring = ring_of(value_f, quad, self.config.side_samples)
+        return detection
+
     def reset(self) -> None:
-        self.last, self.lost_frames = None, 0
+        self.last, self.lost_frames, self._ring = None, 0, None
