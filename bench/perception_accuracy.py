@@ -3,8 +3,9 @@
 Photos span every bundled device and app, both themes, random poses (any yaw, camera tilt up to 12°),
 lens distortion, webcam degradations, and the arm's stylus hovering over the screen in a third of
 them. Reports screen corner error (mean/p95, px at 1280x720), detection failures, widget
-precision/recall at IoU >= 0.5, OCR word recall, comparator accuracy on photo pairs, and a Zhang
-calibration check against the true lens; the paper's XiUOS figures are printed beside them.
+precision/recall at IoU >= 0.5, OCR word recall, comparator accuracy on photo pairs (unchanged, one
+word changed, a dialog opened, another screen), and a Zhang calibration check against the true lens;
+the paper's XiUOS figures are printed beside them.
 
 Perception runs with the camera's true intrinsics (the calibration check below measures how close a
 chessboard calibration gets to them); the photo itself is only ever seen as pixels.
@@ -50,6 +51,9 @@ from robotest.perception.ocr import RapidOcrBackend, TextReader, ocr_up_scorer
 from robotest.perception.screen import ScreenTracker, detect_screen, rectify
 from robotest.perception.widgets import WidgetExtractor
 from robotest.sim import render
+from robotest.sim.apps import AppState
+from robotest.sim.apps.expr import Value
+from robotest.sim.apps.spec import load_app
 from robotest.sim.profiles import load_profile
 from robotest.sim.rig import SimRig, SimRigConfig, build_sim_rig
 from robotest.sim.scene import PlacementOptions
@@ -496,36 +500,84 @@ def evaluate_photos(count: int, seed: int, backend: RapidOcrBackend) -> dict[str
     }
 
 
+PAIR_KINDS = ("same", "one_word", "dialog", "other_screen")
+
+
+ONE_WORD_MAX_SHARE = 0.05  # of the panel: a changed value whose pixels span more is no "one word"
+
+
+def _bumped(value: Value) -> Value:
+    if isinstance(value, bool):
+        return not value
+    if isinstance(value, int):
+        return value + 1
+    return value + "x" if value else "a"
+
+
+def change_one_value(rig: SimRig) -> bool:
+    """Change one of the app's values so that a small part of the screen changes (a counter, a
+    label): the first value, in spec order, whose change does so. False if none does."""
+    state = rig.app_state("dut")
+    if state is None:
+        return False
+    before = rig.truth.panel_image("dut").astype(np.int16)
+    for i in range(len(state.values)):
+        values = (*state.values[:i], _bumped(state.values[i]), *state.values[i + 1 :])
+        rig.show_state("dut", AppState(state.stack, values))
+        rows, cols = np.nonzero(np.abs(rig.truth.panel_image("dut") - before).max(axis=2) > 30)
+        if len(rows) and (np.ptp(rows) + 1) * (np.ptp(cols) + 1) <= ONE_WORD_MAX_SHARE * before[..., 0].size:
+            return True
+    rig.show_state("dut", state)
+    return False
+
+
+def change_between_photos(rig: SimRig, kind: str, rng: np.random.Generator) -> None:
+    """What happens between the two photos of a pair (evaluation tooling: the simulator's app state
+    is set directly): nothing but time; one of the app's values changed, so a word or a number on
+    the screen changes; the app's dialog opened over the screen; taps until another screen shows."""
+    if kind == "one_word":
+        change_one_value(rig)
+    elif kind == "dialog":
+        state = rig.app_state("dut")
+        modal = next(screen.id for screen in load_app(rig.config.app).screens if screen.modal)
+        if state is not None:
+            rig.show_state("dut", AppState((*state.stack, modal), state.values))
+    elif kind == "other_screen":
+        start = rig.truth.panel("dut").screen_id
+        for _ in range(6):
+            tap_random_widget(rig, rng)
+            if rig.truth.panel("dut").screen_id != start:
+                break
+    rig.clock.advance_ns(500_000_000)
+
+
 def evaluate_pairs(count: int, seed: int, backend: RapidOcrBackend) -> dict[str, object]:
-    """Pairs of photos of one rig: unchanged (re-photographed), or after a tap; the label is whether
-    the panel the device emitted changed (simulator truth), and by how much."""
+    """Pairs of photos of one rig, the kinds of the issue in turn: re-photographed unchanged, one
+    word changed, a dialog opened, another screen. The label is whether the panel the device
+    emitted changed (simulator truth); a pair whose intended change did not happen (the taps found
+    no way to another screen) is left out and counted."""
     rng = np.random.default_rng(seed + 1)
     up = ocr_up_scorer(backend)
-    kinds: dict[str, list[bool]] = {"same": [], "small_change": [], "other_screen": []}
+    kinds: dict[str, list[bool]] = {kind: [] for kind in PAIR_KINDS}
     compare_ms: list[float] = []
-    skipped = 0
+    skipped = no_change = 0
     for index in range(count):
+        kind = PAIR_KINDS[index % len(PAIR_KINDS)]
         config = rig_config(index + 7, seed + 1)
         with build_sim_rig(config) as rig:
             rig.clock.advance_ns(2_000_000_000)
             first = rig.cameras["dut"].capture().image
             panel_a, screen_a = rig.truth.panel_image("dut").copy(), rig.truth.panel("dut").screen_id
-            if index % 2 == 0:
-                tap_random_widget(rig, rng)
-            else:
-                rig.clock.advance_ns(500_000_000)
+            change_between_photos(rig, kind, rng)
             second = rig.cameras["dut"].capture().image
             panel_b, screen_b = rig.truth.panel_image("dut"), rig.truth.panel("dut").screen_id
             truth = rig.truth.station("dut")
-        changed_fraction = float(
-            (np.abs(panel_a.astype(np.int16) - panel_b.astype(np.int16)).max(axis=2) > 30).mean()
-        )
-        if screen_a != screen_b:
-            kind = "other_screen"
-        elif changed_fraction > 0:
-            kind = "small_change"
-        else:
-            kind = "same"
+        changed = bool((np.abs(panel_a.astype(np.int16) - panel_b.astype(np.int16)).max(axis=2) > 30).any())
+        if kind == "same" and changed:
+            kind = "one_word" if screen_a == screen_b else "other_screen"  # something ticked anyway
+        elif (kind != "same" and not changed) or (kind == "other_screen" and screen_a == screen_b):
+            no_change += 1
+            continue
         undistorter = Undistorter(true_calibration(truth, (int(first.shape[1]), int(first.shape[0]))))
         a, b = undistorter.undistort(first), undistorter.undistort(second)
         # as the recorder does: the tracker refines the second photo from the first one's quad
@@ -538,16 +590,19 @@ def evaluate_pairs(count: int, seed: int, backend: RapidOcrBackend) -> dict[str,
         t = time.perf_counter()
         result = compare_screens(rectify(a, det_a), rectify(b, det_b))
         compare_ms.append((time.perf_counter() - t) * 1000)
-        kinds[kind].append(result.changed == (kind != "same"))
+        kinds[kind].append(result.changed == changed)
     total = [ok for v in kinds.values() for ok in v]
     return {
         "pairs": count,
         "accuracy": float(np.mean(total)) if total else None,
         "by_kind": {k: {"n": len(v), "accuracy": float(np.mean(v)) if v else None} for k, v in kinds.items()},
         "skipped_no_detection": skipped,
+        "skipped_intended_change_did_not_happen": no_change,
         "compare_ms_median": float(np.median(compare_ms)) if compare_ms else None,
-        "note": "labels from the emitted panel image (simulator truth); 'small_change' = same screen id, "
-        "some pixels changed (a toggled switch, a typed character, a clock tick)",
+        "note": "labels from the emitted panel image (simulator truth): changed iff a pixel differs by "
+        "more than 30 levels; one_word = one of the app's values changed, redrawing at most 5 % of "
+        "the screen (a same pair whose clock ticked over counts as one); dialog = the app's modal "
+        "dialog opened over the screen",
     }
 
 

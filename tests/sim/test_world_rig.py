@@ -9,6 +9,7 @@ import pytest
 from robotest.arm.base import Arm
 from robotest.camera.base import Camera
 from robotest.errors import ConfigError
+from robotest.sim.apps import AppState
 from robotest.sim.rig import SimRig, SimRigConfig, build_sim_rig
 
 
@@ -48,6 +49,17 @@ def test_the_same_config_gives_the_same_photos() -> None:
         with build_sim_rig(config) as rig:
             shots.append(rig.cameras["dut"].capture().image.tobytes())
     assert shots[0] == shots[1]
+
+
+def test_an_app_state_can_be_staged_for_evaluation_photos() -> None:
+    with build_sim_rig(SimRigConfig(app="shopping", seed=1)) as rig:
+        state = rig.app_state("dut")
+        assert state is not None and state.screen == rig.truth.panel("dut").screen_id
+        rig.show_state("dut", AppState((*state.stack, "confirm_clear"), state.values))  # a modal dialog
+        rig.clock.advance_ns(500_000_000)
+        assert rig.truth.panel("dut").screen_id == "confirm_clear"
+        with pytest.raises(ConfigError, match="'ref' has no device"):
+            rig.app_state("ref")
 
 
 def test_the_monkey_door_reaches_the_device_without_the_arm() -> None:

@@ -173,6 +173,12 @@ class SimDevice:
         self._changed(animate=False)
 
     @property
+    def app_state(self) -> AppState | None:
+        """EVALUATION/TOOLING ONLY: the app's navigation stack and values (None when it is not
+        running)."""
+        return self._state
+
+    @property
     def settled(self) -> bool:
         """No reaction pending and no animation running (evaluation/tests only)."""
         return not self._pending and self._fade is None and self._frozen_until is None

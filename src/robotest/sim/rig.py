@@ -21,10 +21,11 @@ from robotest.camera.base import Camera, Frame
 from robotest.clock import SimClock, seconds_to_ns
 from robotest.errors import ConfigError
 from robotest.geometry import DeskPoint
-from robotest.sim.apps import Coverage
+from robotest.sim.apps import AppState, Coverage
 from robotest.sim.apps.spec import Gesture
 from robotest.sim.backends import RigDevice, make_device, resolve_backend
 from robotest.sim.camera_model import SUPPORTED_RESOLUTIONS, Chessboard, ImageU8, PhotoEffects
+from robotest.sim.device import SimDevice
 from robotest.sim.panel import PanelTruth
 from robotest.sim.profiles import load_profile
 from robotest.sim.scene import PlacementOptions, SceneLayout, layout_scene
@@ -152,6 +153,22 @@ class SimRig:
             raise ConfigError(f"no device with role {role!r}; the rig has {sorted(self._devices)}")
         return MonkeyInjector(self._devices[role], self.clock)
 
+    def app_state(self, role: str) -> AppState | None:
+        """EVALUATION/TOOLING ONLY: the app state on ``role``'s device (None when it is not running)."""
+        return self._sim_device(role).app_state
+
+    def show_state(self, role: str, state: AppState) -> None:
+        """EVALUATION/TOOLING ONLY: put ``role``'s app in ``state`` at once (e.g. to stage benchmark
+        photos: a dialog over a screen, a value changed). Exploration must never call this."""
+        self._sim_device(role).show_state(state)
+
+    def _sim_device(self, role: str) -> SimDevice:
+        device = self._devices.get(role)
+        if not isinstance(device, SimDevice):
+            kind = "no device" if device is None else type(device).__name__
+            raise ConfigError(f"app states are kept by simulated devices only; {role!r} has {kind}")
+        return device
+
     def calibration_photos(self, role: str, count: int = 12, board: Chessboard | None = None) -> list[Frame]:
         """Photos of a chessboard held over ``role``'s device at varied poses, for camera calibration."""
         shots = self._world.chessboard_photos(role, board or Chessboard(), count)
@@ -204,8 +221,10 @@ def build_sim_rig(config: SimRigConfig) -> SimRig:
         def arm_pose() -> list[DeskPoint]:
             # A gantry's carriage rides on rails above the desk; the stylus hangs straight down from it.
             tip = arm.position()
-            return [DeskPoint(tip.x, tip.y, z) for z in (GANTRY_RAIL_Z_MM, GANTRY_RAIL_Z_MM - 10.0,
-                                                          tip.z + 120.0, tip.z + 74.0)] + [tip]
+            return [
+                DeskPoint(tip.x, tip.y, z)
+                for z in (GANTRY_RAIL_Z_MM, GANTRY_RAIL_Z_MM - 10.0, tip.z + 120.0, tip.z + 74.0)
+            ] + [tip]
     else:
         arm = SimArm(clock, config.arm, tip_listener=world.on_tip, home=_home_beside(layout))
         geometry = config.arm
