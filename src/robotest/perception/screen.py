@@ -1379,11 +1379,18 @@ def follow_ring(
     three sides that followed fix where the fourth is, so one side whose surroundings changed (the
     arm over it, a new screen's light spilling onto a thin bezel) does not count. None if two sides
     changed (the device moved further, turned, or is gone)."""
+    # one profile per side over every offset any shift needs, read at each shift by slicing
+    step = float(_RING_SHIFTS[1] - _RING_SHIFTS[0])
+    stride = round(float(ring.offsets[1] - ring.offsets[0]) / step)
+    count = round(float(ring.offsets[-1] - ring.offsets[0] + _RING_SHIFTS[-1] - _RING_SHIFTS[0]) / step) + 1
+    wide_offsets = ring.offsets[0] + _RING_SHIFTS[0] + step * np.arange(count)
     shifts: list[float | None] = []
     for side in range(4):
+        wide = _side_profile(value_f, quad, side, wide_offsets, samples)
         best: tuple[float, float] | None = None
         for shift in sorted(_RING_SHIFTS, key=abs):  # of equally good shifts, the smallest
-            diff = _side_profile(value_f, quad, side, ring.offsets + shift, samples) - ring.profiles[side]
+            start = round(float(shift - _RING_SHIFTS[0]) / step)
+            diff = wide[start : start + stride * len(ring.offsets) : stride] - ring.profiles[side]
             exposure = float(np.median(diff))
             residual = float(np.abs(diff - exposure).max())
             if abs(exposure) <= 25.0 and (best is None or residual < best[0] - 0.5):
