@@ -16,6 +16,7 @@ from robotest.recorder.eyes import (
     classify_screen,
     region_likeness,
     screen_thumbnail,
+    screens_agree,
     thumbnail_likeness,
 )
 
@@ -102,3 +103,23 @@ def test_a_clock_ticking_on_a_launcher_is_no_response(text: str, responded: bool
     comparison = eyes.compare(look(11), look(12))
     assert comparison.changed is responded
     assert bool(comparison.changed_regions) is responded
+
+
+def test_a_soft_keyboard_on_one_device_only_is_another_screen() -> None:
+    form = (_text("Enter your PIN", 0.3), _text("Unlock", 0.45))
+
+    def key(i: int) -> Widget:
+        x, y = 0.1 * (i % 10), 0.7 + 0.06 * (i // 10)
+        return Widget(
+            f"k{i}", WidgetKind.KEY, ScreenBox(x, y, x + 0.08, y + 0.05), "qwertyuiopasdfghjkl"[i], 0.9
+        )
+
+    keys = tuple(key(i) for i in range(19))
+
+    def look(widgets: tuple[Widget, ...]) -> Look:
+        image = np.full((960, 441, 3), 240, np.uint8)
+        return Look(Frame(image, 0), ScreenDetection.not_found(), image, widgets, "", ScreenKind.APP, "", 0)
+
+    assert screens_agree(look(form), look(form))
+    assert screens_agree(look(form + keys), look(form + keys))
+    assert not screens_agree(look(form + keys), look(form))

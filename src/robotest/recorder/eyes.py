@@ -22,7 +22,7 @@ from robotest.perception.ocr import OcrBackend, OcrConfig
 from robotest.perception.pipeline import PerceptionState, perceive
 from robotest.perception.screen import ScreenConfig
 from robotest.perception.state import ScreenFingerprint, ScreenRegistry
-from robotest.perception.types import Comparison, ScreenDetection, Widget
+from robotest.perception.types import Comparison, ScreenDetection, Widget, WidgetKind
 from robotest.perception.widgets import WidgetConfig
 
 
@@ -100,9 +100,21 @@ def classify_screen(
 SAME_SCREEN_SIMILARITY = 0.4  # measured: same-screen pairs across two phones 0.57+ (p10), others <= 0.29
 
 
+KEYBOARD_KEYS = 10  # keys of a soft keyboard perception must see before it counts as shown
+
+
+def keyboard_shown(look: Look) -> bool:
+    """Whether a soft keyboard covers part of the screen (its keys were found)."""
+    return sum(w.kind is WidgetKind.KEY for w in look.widgets) >= KEYBOARD_KEYS
+
+
 def screens_agree(a: Look, b: Look) -> bool:
     """Whether two devices show the same screen: by their texts below the status bar, or by words and
-    layout together (a cutout hides a few words on one device; the layout still agrees)."""
+    layout together (a cutout hides a few words on one device; the layout still agrees). A soft
+    keyboard on one only is another state: its keys are single letters, which the texts leave out,
+    and a tap on the field under it answers on one device only."""
+    if keyboard_shown(a) != keyboard_shown(b):
+        return False
     sa, sb = a.signature, b.signature
     if sa is not None and sb is not None and sa.similarity(sb) >= SAME_SCREEN_SIMILARITY:
         return True
