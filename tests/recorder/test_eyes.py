@@ -18,7 +18,9 @@ from robotest.recorder.eyes import (
     screen_thumbnail,
     screens_agree,
     thumbnail_likeness,
+    unknown_response,
 )
+from robotest.schema import messages as msg
 
 ICON = ScreenBox(0.44, 0.035, 0.56, 0.064)
 
@@ -123,3 +125,13 @@ def test_a_soft_keyboard_on_one_device_only_is_another_screen() -> None:
     assert screens_agree(look(form), look(form))
     assert screens_agree(look(form + keys), look(form + keys))
     assert not screens_agree(look(form + keys), look(form))
+
+
+def test_a_screen_found_elsewhere_after_an_operation_tells_nothing_of_a_response() -> None:
+    def found(dx: float) -> ScreenDetection:
+        corners = ((400.0 + dx, 100.0), (700.0 + dx, 100.0), (700.0 + dx, 600.0), (400.0 + dx, 600.0))
+        return ScreenDetection(True, corners, np.eye(3), (441, 960), 0.0, 0.0, 0.9)
+
+    assert unknown_response(found(0), found(2.5)) is None  # the tracker's sub-pixel settling
+    assert unknown_response(found(0), found(40)) == msg.OUTCOME_SCREEN_MOVED  # re-detected on a decoy
+    assert unknown_response(found(0), ScreenDetection.not_found()) == msg.OUTCOME_SCREEN_LOST

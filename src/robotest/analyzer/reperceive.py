@@ -33,7 +33,7 @@ from robotest.analyzer.session import (
 from robotest.camera.base import Frame
 from robotest.errors import AnalyzerError, PerceptionError
 from robotest.perception.ocr import RapidOcrBackend
-from robotest.recorder.eyes import Eyes, Look, ScreenKind, screens_agree
+from robotest.recorder.eyes import Eyes, Look, ScreenKind, screens_agree, unknown_response
 from robotest.recorder.sink import SessionSink, widget_record
 from robotest.schema import messages as msg
 from robotest.schema import topics
@@ -288,9 +288,9 @@ class _Pass:
         comparison = device.eyes.compare(before, after)  # the recorder's rule and the eyes' parameters
         changed = comparison.changed and not device.refused
         outcome = "refused" if device.refused else ("changed" if changed else "no_change")
-        if not (before.detection.found and after.detection.found):
-            outcome = "screen_lost"  # as the recorder: no screen in a photo, no evidence either way
-        device.changed[recorded.step] = None if outcome == "screen_lost" else changed
+        unknown = unknown_response(before.detection, after.detection)  # as the recorder: no evidence
+        outcome = unknown or outcome
+        device.changed[recorded.step] = None if unknown else changed
         self.sink.step(
             role,
             replace(

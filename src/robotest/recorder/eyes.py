@@ -24,6 +24,7 @@ from robotest.perception.screen import ScreenConfig
 from robotest.perception.state import ScreenFingerprint, ScreenRegistry
 from robotest.perception.types import Comparison, ScreenDetection, Widget, WidgetKind
 from robotest.perception.widgets import WidgetConfig
+from robotest.schema import messages as msg
 
 
 class ScreenKind(StrEnum):
@@ -37,6 +38,7 @@ class ScreenKind(StrEnum):
 
 
 STATUS_BAND = 0.045  # top fraction of a screen where phones keep their status bar
+SCREEN_MOVED_PX = 12.0  # photo px a corner may move between the detections before and after an operation
 LIKENESS_MARGIN = 0.015  # of the screen width: how far two devices' rectified screens may be offset
 FLAT_STD = 4.0  # grey levels: a crop this uniform shows nothing
 THUMBNAIL_SIZE = (32, 72)  # width, height of a screen thumbnail (a phone's aspect)
@@ -106,6 +108,15 @@ KEYBOARD_KEYS = 10  # keys of a soft keyboard perception must see before it coun
 def keyboard_shown(look: Look) -> bool:
     """Whether a soft keyboard covers part of the screen (its keys were found)."""
     return sum(w.kind is WidgetKind.KEY for w in look.widgets) >= KEYBOARD_KEYS
+
+
+def unknown_response(before: ScreenDetection, after: ScreenDetection) -> str | None:
+    """Why the photos before and after an operation cannot tell whether the screen responded (the
+    step outcome ``msg.OUTCOME_SCREEN_LOST`` or ``msg.OUTCOME_SCREEN_MOVED``), or None when they can."""
+    if not (before.found and after.found):
+        return msg.OUTCOME_SCREEN_LOST
+    shift = np.linalg.norm(np.asarray(before.corners_px) - np.asarray(after.corners_px), axis=1)
+    return msg.OUTCOME_SCREEN_MOVED if float(shift.max()) > SCREEN_MOVED_PX else None
 
 
 def screens_agree(a: Look, b: Look) -> bool:

@@ -52,6 +52,7 @@ from robotest.recorder.eyes import (
     screen_thumbnail,
     screens_agree,
     thumbnail_likeness,
+    unknown_response,
 )
 from robotest.recorder.occlusion import CameraView
 from robotest.recorder.rig import Rig, Station
@@ -62,7 +63,6 @@ from robotest.schema import messages as msg
 DUT, REF = "dut", "ref"
 RETREAT_CLEARANCE_MM = 12.0  # beyond the device body when the arm steps out of the camera's view
 RETREAT_HEIGHT_MM = 30.0  # above the glass while the photo is taken
-SCREEN_LOST = "screen_lost"  # a step outcome: a photo before or after the operation shows no screen
 MAX_RETAKES = 2  # photos retaken when one comes out blurred
 LIKENESS_SAME_WIDGET = 0.6  # region_likeness above which two devices show the same widget there
 RESYNC_AFTER = 2  # steps the mirrored devices may show different screens before the reference is resynced
@@ -267,7 +267,8 @@ class Recorder:
                     self.rig.clock.now_ns(),
                     step,
                     "mirror_not_compared",
-                    "a photo of one device showed no screen; its response is unknown",
+                    "a photo of one device showed no screen, or showed it elsewhere than the photo "
+                    "before; its response is unknown",
                 )
             else:
                 self._classify_mirror(step, decision, dut_changed, ref_changed, ref_regions)
@@ -278,7 +279,7 @@ class Recorder:
         self, step: int, role: str, decision: Decision, guidance_ns: int
     ) -> tuple[bool | None, tuple[ScreenBox, ...]]:
         """Do ``decision`` on one device, photograph its response and log the step: whether it changed
-        (None when the screen was lost in a photo, so nobody can tell), and where."""
+        (None when the screen was lost in a photo or found elsewhere, so nobody can tell), and where."""
         state = self.states[role]
         before = self._require_look(state)
         act = self._act(state, decision, step)
@@ -291,8 +292,8 @@ class Recorder:
         if role == DUT and after.fingerprint:
             self.progress.screens.add(after.fingerprint)
         outcome = act.refused or ("changed" if changed else "no_change")
-        if not (before.detection.found and after.detection.found):
-            outcome = SCREEN_LOST
+        unknown = unknown_response(before.detection, after.detection)
+        outcome = unknown or outcome
         record = msg.StepResult(
             self.rig.clock.now_ns(),
             step,
@@ -312,7 +313,7 @@ class Recorder:
         self.sink.step(role, record)
         if role == DUT:
             self.progress.travel_mm = state.travel_mm
-        return (changed if outcome != SCREEN_LOST else None), comparison.changed_regions
+        return (None if unknown else changed), comparison.changed_regions
 
     def _classify_mirror(
         self,

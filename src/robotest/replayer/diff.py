@@ -67,11 +67,12 @@ def _operations(reader: SessionReader) -> dict[int, msg.Operation]:
 
 
 def _changes(reader: SessionReader) -> dict[int, bool]:
-    """Whether each step changed the screen; steps that lost the screen in a photo tell nothing."""
+    """Whether each step changed the screen; steps that lost the screen in a photo (or found it
+    elsewhere after the operation) tell nothing."""
     return {
         s.step: s.changed
         for s in reader.records(topics.step(topics.ROLE_DUT), msg.StepResult)
-        if s.outcome != "screen_lost"
+        if s.outcome not in (msg.OUTCOME_SCREEN_LOST, msg.OUTCOME_SCREEN_MOVED)
     }
 
 

@@ -38,6 +38,11 @@ ARM_DIRECTIONS = frozenset({"tx", "rx"})
 # Operation.strategy of the recorder's own recovery taps (closing a crash dialog, relaunching the app):
 # any number of them may share a step with that step's one exploring operation.
 RECOVERY_STRATEGY = "recovery"
+# StepResult outcomes for which the photos cannot tell whether the screen responded: a photo before or
+# after the operation shows no screen; the screen was found elsewhere after it than before (a device
+# lies still, so one of the two detections is wrong)
+OUTCOME_SCREEN_LOST = "screen_lost"
+OUTCOME_SCREEN_MOVED = "screen_moved"
 # Operation.strategy of a step the recorder spends probing, on both devices, a widget that only the
 # reference device shows (live mirroring): the step's one exploring operation, instead of the strategy's.
 PROBE_STRATEGY = "compat-probe"
@@ -471,7 +476,7 @@ class StepResult:
     guidance_ns: int
     arm_ns: int
     response_ns: int
-    outcome: str  # ok, no_change, unreachable, screen_lost, crash, ...
+    outcome: str  # changed, no_change, a refusal, screen_lost, screen_moved, ...
 
     def __post_init__(self) -> None:
         _check_stamp("StepResult", self.stamp_ns)
