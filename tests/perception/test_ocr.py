@@ -7,7 +7,15 @@ import numpy as np
 import pytest
 
 from robotest.errors import PerceptionError
-from robotest.perception.ocr import OcrConfig, TextLine, TextReader, Word, _split_by_gaps, merge_lines
+from robotest.perception.ocr import (
+    OcrConfig,
+    TextLine,
+    TextReader,
+    Word,
+    _split_by_gaps,
+    merge_lines,
+    unsharp_mask,
+)
 from tests.perception.conftest import ScriptedBackend
 from tests.perception.synth import FONT, render_gui
 
@@ -20,6 +28,33 @@ def test_real_engine_reads_rendered_words() -> None:
     expected = {w for w in gui.words if w.isalpha()}
     assert len(read & expected) >= 0.9 * len(expected), (read, expected)
     assert all(line.confidence >= 0.8 for line in lines)
+
+
+def test_real_engine_reads_soft_upsampled_text() -> None:
+    """As on the rig: the screen spans few photo px and the rectified image upsamples it, so its text
+    is soft (with the detector at 960 px and no sharpening, 3 of 9 light and 6 of 8 dark words were
+    missed on these two screens)."""
+    for theme, seed in (("light", 3), ("dark", 4)):
+        gui = render_gui(size=(432, 936), theme=theme, seed=seed)
+        small = cv2.GaussianBlur(cv2.resize(gui.image, (120, 260), interpolation=cv2.INTER_AREA), (0, 0), 0.7)
+        soft = np.asarray(cv2.resize(small, (443, 960), interpolation=cv2.INTER_LINEAR), dtype=np.uint8)
+        read = {w for line in TextReader().read_screen(soft) for w in line.text.split()}
+        expected = {w for w in gui.words if w.isalpha()}
+        assert len(read & expected) >= 0.9 * len(expected), (theme, sorted(expected - read))
+
+
+def test_unsharp_mask_steepens_soft_edges() -> None:
+    step = np.zeros((40, 40, 3), np.uint8)
+    step[:, 20:] = 200
+    soft = np.asarray(cv2.GaussianBlur(step, (0, 0), 2.0), dtype=np.uint8)
+    sharp = unsharp_mask(soft, 3.0, 1.5)
+
+    def slope(img: np.ndarray) -> int:
+        return int(np.abs(np.diff(img[20, :, 0].astype(np.int16))).max())
+
+    assert slope(sharp) > 1.5 * slope(soft)
+    assert sharp.dtype == np.uint8 and sharp.shape == soft.shape
+    assert unsharp_mask(soft, 0.0, 1.5) is soft
 
 
 def test_refined_pass_rereads_doubtful_boxes_and_caches_them() -> None:
@@ -78,3 +113,7 @@ def test_close_boxes_on_one_row_merge() -> None:
 def test_config_is_validated() -> None:
     with pytest.raises(PerceptionError, match="min_confidence"):
         OcrConfig(min_confidence=1.5)
+    with pytest.raises(PerceptionError, match="det_sharpen_sigma_px"):
+        OcrConfig(det_sharpen_sigma_px=-1.0)
+    with pytest.raises(PerceptionError, match="det_sharpen_amount"):
+        OcrConfig(det_sharpen_amount=9.0)

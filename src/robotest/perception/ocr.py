@@ -26,10 +26,14 @@ Box = tuple[int, int, int, int]  # x0, y0, x1, y1 in px of the image read
 @dataclass(frozen=True, slots=True)
 class OcrConfig:
     min_confidence: float = 0.8  # the paper's threshold
-    # the rectified screen's long side (ScreenConfig.rectified_long_side): downscaling it for the
-    # detector loses the strokes of 5-8 px text (measured on the accuracy bench's truth-rectified
-    # screens, legible-word recall 0.87 at 736 vs 0.90 at 960)
-    det_limit_side_len: int = 960
+    # The rectified screen is the phone's 300-500 photo px upsampled to 960: its text is soft. The DB
+    # detector finds soft text better at half that size and after unsharp masking (measured on the
+    # accuracy bench's truth-rectified screens, 100 photos: truth ink boxes of legible text covered
+    # by a detected box 0.85 at 960 unsharpened, 0.90 at 480, 0.97 at 480 sharpened; detection time
+    # about a quarter). Only detection sees the smaller image: text is read from full-size crops.
+    det_limit_side_len: int = 480
+    det_sharpen_sigma_px: float = 3.0  # unsharp-mask radius in px of the screen read; 0 = off
+    det_sharpen_amount: float = 1.5  # unsharp-mask strength (1.5 = add 1.5x the detail)
     refine_below: float = 0.95  # boxes read less confidently than this get the refined pass
     refine_height_px: int = 48  # the recogniser's input height: crops are scaled to it
     split_gap_lines: float = 1.2  # a gap wider than this many line heights separates two texts
@@ -43,6 +47,11 @@ class OcrConfig:
         if not 32 <= self.det_limit_side_len <= 4096:
             raise PerceptionError(
                 f"OcrConfig.det_limit_side_len must be in 32..4096, got {self.det_limit_side_len}"
+            )
+        if not 0 <= self.det_sharpen_sigma_px <= 20 or not 0 <= self.det_sharpen_amount <= 5:
+            raise PerceptionError(
+                "OcrConfig: det_sharpen_sigma_px must be in 0..20 and det_sharpen_amount in 0..5, got "
+                f"{self.det_sharpen_sigma_px} and {self.det_sharpen_amount}"
             )
         if self.refine_height_px < 16 or self.split_gap_lines <= 0 or self.merge_gap_lines < 0:
             raise PerceptionError(
@@ -128,6 +137,7 @@ class RapidOcrBackend:
     def detect_and_read(
         self, image: BgrImage
     ) -> list[tuple[NDArray[np.float64], str, float, list[tuple[str, Box]]]]:
+        image = unsharp_mask(image, self.config.det_sharpen_sigma_px, self.config.det_sharpen_amount)
         out = self._call(image, use_det=True, use_cls=False, use_rec=True, return_word_box=True)
         boxes = getattr(out, "boxes", None)
         txts = getattr(out, "txts", None)
@@ -167,6 +177,14 @@ class RapidOcrBackend:
         _, flipped = self.read(np.ascontiguousarray(crop[::-1, ::-1]))
         rec_vote = 0.5 + 0.5 * float(np.clip(upright - flipped, -1.0, 1.0))
         return 0.5 * (cls_vote + rec_vote)
+
+
+def unsharp_mask(image: BgrImage, sigma_px: float, amount: float) -> BgrImage:
+    """``image`` with its detail (image minus its Gaussian blur) amplified by ``amount``."""
+    if sigma_px <= 0 or amount <= 0:
+        return image
+    blurred = cv2.GaussianBlur(image, (0, 0), sigma_px)
+    return np.asarray(cv2.addWeighted(image, 1.0 + amount, blurred, -amount, 0.0), dtype=np.uint8)
 
 
 def _bounds(points: NDArray[np.float64]) -> Box:
