@@ -103,3 +103,31 @@ def test_a_landscape_screen_keeps_its_text_horizontal() -> None:
     top = oriented[1] - oriented[0]
     # the screen's top side runs along the text, which is vertical in this image
     assert abs(top[1]) > abs(top[0])
+
+
+def draw_dark_device_with_a_faint_screen_edge() -> np.ndarray:
+    """A dark UI (dim text on near-black) whose edge fades softly into the black bezel: the fall
+    from screen to bezel is ~1.6 grey levels per px, below what a lit screen's edge shows."""
+    image = np.full((480, 640, 3), DESK, np.float32)
+    x, y, w, h = SCREEN
+    cv2.rectangle(image, (x - BEZEL, y - BEZEL), (x + w + BEZEL - 1, y + h + BEZEL - 1), BODY, -1)
+    screen = np.zeros((480, 640), np.float32)
+    cv2.rectangle(screen, (x, y), (x + w - 1, y + h - 1), 1.0, -1)
+    soft = cv2.GaussianBlur(screen, (0, 0), 4.0) * (cv2.dilate(screen, np.ones((15, 15), np.uint8)) > 0)
+    lit = np.full((480, 640), 40.0, np.float32)
+    for row in range(y + 30, y + h - 40, 28):
+        for col in range(x + 12, x + w - 60, 46):
+            cv2.rectangle(lit, (col, row), (col + 34, row + 7), 70.0, -1)
+    image = image * (1 - soft[..., None]) + lit[..., None] * soft[..., None]
+    noisy = image + np.random.default_rng(0).normal(0, 1.0, image.shape)
+    return np.asarray(np.clip(noisy, 0, 255), dtype=np.uint8)
+
+
+def test_a_dark_uis_faint_edge_against_its_bezel_is_the_screen_edge() -> None:
+    image = draw_dark_device_with_a_faint_screen_edge()
+    x, y, w, h = SCREEN
+    body = corners(x - BEZEL, y - BEZEL, w + 2 * BEZEL, h + 2 * BEZEL)
+    fitted = fit_screen_in_body(_value_float(image), body, 48)
+    assert fitted is not None
+    # the soft edge's steepest fall is at the screen's boundary
+    assert np.abs(fitted[0] - corners(x, y, w, h)).max() < 2.0

@@ -678,6 +678,7 @@ def _scan_side(
     reach: float,
     samples: int,
     step: float,
+    min_edge: float = 2.0,
 ) -> _SideScan:
     """Profiles across side a->b over +-``reach`` px and the straight edges in them. An edge's strength is
     the gradient that 60 % of the samples along the side reach (a notch, the arm or a glare spot may
@@ -710,7 +711,7 @@ def _scan_side(
     lines: list[_Line] = []
     for p, polarity in ((0, 1), (1, -1)):
         s = best[p]
-        peaks = np.flatnonzero((s[1:-1] >= s[:-2]) & (s[1:-1] > s[2:]) & (s[1:-1] >= 2.0)) + 1
+        peaks = np.flatnonzero((s[1:-1] >= s[:-2]) & (s[1:-1] > s[2:]) & (s[1:-1] >= min_edge)) + 1
         for i in peaks:
             left, mid, right = s[i - 1], s[i], s[i + 1]
             denom = left - 2 * mid + right
@@ -857,13 +858,17 @@ def fit_screen_in_body(
     if float(side_lengths(rough).min()) < 8.0 or not np.isfinite(rough).all():
         return None
     reach = max(10.0, 0.2 * size)
-    scans = [_scan_side(value_f, rough[i], rough[(i + 1) % 4], reach, samples, step) for i in range(4)]
     mask = np.zeros(value_f.shape, np.uint8)
     cv2.fillConvexPoly(mask, np.round(rough).astype(np.int32), 1)
     inside = value_f[mask > 0]
     if inside.size < 50:
         return None
     bright = float(np.percentile(inside, 90))
+    # a dark UI's edge against its bezel is faint: fainter edges count near a dark screen
+    min_edge = _edge_threshold(bright)
+    scans = [
+        _scan_side(value_f, rough[i], rough[(i + 1) % 4], reach, samples, step, min_edge) for i in range(4)
+    ]
     options = [_prefer_outermost(_bezels(scan, bright)) for scan in scans]
     levels = [min(b.level for b in o if b.gap is not None) for o in options if any(b.gap for b in o)]
     if levels:  # an open band is the bezel only if it looks like the bezels seen elsewhere
@@ -917,6 +922,13 @@ def fit_screen_in_body(
     spread = float(np.std(np.log(gaps))) if len(gaps) > 1 else 0.5
     darkest = float(np.mean([c.darkest for c in chosen if c is not None]))
     return quad, 0.5 * n_seen / 4 + 0.25 * max(0.0, 1.0 - spread / 0.5) + 0.25 * darkest
+
+
+def _edge_threshold(bright: float) -> float:
+    """The weakest gradient (grey levels per px) taken for an edge near a screen whose light reaches
+    ``bright``: a screen's edge is as sharp as the screen is bright, 2 for a lit UI, down to 1.2 (the
+    noise floor of the averaged profiles) for a dark one."""
+    return float(np.clip(bright / 50.0, 1.2, 2.0))
 
 
 def _unlit_strip(scan: _SideScan, bezel: _Bezel) -> _Line | None:
@@ -1246,15 +1258,21 @@ def detect_screen(
     fits = [f for f in fits if f[0] > 0]
     old_settled: Quad | None = None
     if not fits:
-        # no bezel around any candidate: the edge-settled best candidate, or a quad grown from it
+        # no bezel around any candidate: the edge-settled best candidate, or a quad grown from it. A
+        # candidate was scored at its rough outline, so each is re-scored where it settled (a sheet of
+        # paper settles onto its own edges and loses its frame; a screen keeps its bezel)
+        settled_looks = []
         for score, cand in scored[:3]:
             if score < config.min_score:
                 break
-            old_settled = _settle(value_f, cand.quad / scale, max(6.0, 3.0 / scale), config.side_samples)
-            if old_settled is not None:
-                fits = [f for f in [judged(old_settled)] if f is not None and f[0] > 0]
-                settled = (score, old_settled)
-                break
+            on_edges = _settle(value_f, cand.quad / scale, max(6.0, 3.0 / scale), config.side_samples)
+            if on_edges is not None:
+                look = _score(v_small, edges_small, _Candidate(on_edges * scale, 1.0))
+                settled_looks.append((look, score, on_edges))
+        if settled_looks:
+            _, score, old_settled = max(settled_looks, key=lambda sl: sl[0])
+            fits = [f for f in [judged(old_settled)] if f is not None and f[0] > 0]
+            settled = (score, old_settled)
     fits.sort(key=lambda f: -f[0])
     seed = fits[0][2] if fits else old_settled
     if seed is not None:
