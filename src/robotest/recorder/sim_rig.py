@@ -151,6 +151,8 @@ def calibrate_sim_arm(
         default,
         replace(default, max_points=2 * default.max_points),
         replace(default, max_points=3 * default.max_points, fine_spacing_mm=default.fine_spacing_mm / 2),
+        # the stylus may show in a small part of the view only (the arm's side of the camera)
+        replace(default, max_points=4 * default.max_points, fine_spacing_mm=default.fine_spacing_mm / 4),
     )
 
     def attempt(params: ArmCalibrationParams) -> ArmCalibration:
