@@ -7,7 +7,7 @@ import pytest
 
 from robotest.errors import PerceptionError
 from robotest.geometry import ScreenBox
-from robotest.perception.ocr import OcrConfig, TextReader
+from robotest.perception.ocr import OcrConfig, TextLine, TextReader
 from robotest.perception.types import WidgetKind
 from robotest.perception.widgets import (
     WidgetConfig,
@@ -16,6 +16,7 @@ from robotest.perception.widgets import (
     containment,
     detect_non_text,
     is_icon_glyph,
+    split_key_rows,
 )
 from tests.perception.conftest import ScriptedBackend
 from tests.perception.synth import Gui, render_gui
@@ -116,6 +117,16 @@ def test_a_screen_visited_before_is_not_read_again(
         assert again.reread_fraction == 0.0 and backend.calls == 2
         assert [w.widget_id for w in again.widgets] == [w.widget_id for w in first.widgets]
     assert [w.text for w in again.widgets] == [w.text for w in first.widgets]
+
+
+def test_a_keyboard_row_read_as_one_text_is_split_into_its_keys() -> None:
+    letters = TextLine("qwertyuiop", (10, 900, 530, 950), 0.9, ())
+    digits = TextLine("1 2 3 4 5 6 7 8 9 0", (10, 840, 530, 890), 0.9, ())
+    words = TextLine("Coffee beans", (20, 700, 200, 730), 0.9, ())  # letters a word apart
+    title = TextLine("qwertyuiop", (10, 100, 530, 150), 0.9, ())  # the upper half holds no keyboard
+    out = split_key_rows([letters, digits, words, title], (540, 1170))
+    assert [t.text for t in out] == [*"qwertyuiop", *"1234567890", "Coffee beans", "qwertyuiop"]
+    assert out[0].box == (10, 900, 62, 950) and out[9].box == (478, 900, 530, 950)
 
 
 def test_icon_glyphs_are_not_text() -> None:

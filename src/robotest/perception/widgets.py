@@ -17,7 +17,7 @@ from robotest.errors import PerceptionError
 from robotest.geometry import ScreenBox
 from robotest.perception._image import BgrImage, as_bgr
 from robotest.perception.compare import local_changes
-from robotest.perception.ocr import Box, TextLine, TextReader
+from robotest.perception.ocr import Box, TextLine, TextReader, Word
 from robotest.perception.types import Widget, WidgetKind
 
 Boxes = NDArray[np.int64]  # N x 4: x0, y0, x1, y1 (exclusive) in screen px
@@ -277,6 +277,33 @@ def _is_checkbox(patch: BgrImage) -> bool:
     return bool(centre.size and abs(float(border.mean()) - float(centre.mean())) > 30)
 
 
+KEY_PITCH = 0.06  # of the screen width: letters this far apart are a keyboard's keys, not a word
+
+
+def split_key_rows(lines: list[TextLine], size: tuple[int, int]) -> list[TextLine]:
+    """A row of a soft keyboard read as one text ("qwertyuiop", "1 2 3 4 5") becomes one text per
+    key: in the lower part of the screen, characters spaced as widely as keys (a word's letters
+    are a few times closer)."""
+    w, h = size
+    out: list[TextLine] = []
+    for line in lines:
+        chars = [c for c in line.text if not c.isspace()]
+        x0, y0, x1, y1 = line.box
+        if len(chars) < 3 or y0 <= 0.45 * h or (x1 - x0) / len(chars) < KEY_PITCH * w:
+            out.append(line)
+            continue
+        singles = [word for word in line.words if len(word.text.strip()) == 1]
+        if len(singles) == len(chars) == len(line.words):  # the engine boxed each key: keep its boxes
+            keys = [(word.text.strip(), word.box) for word in singles]
+        else:  # keys are evenly spaced
+            pitch = (x1 - x0) / len(chars)
+            keys = [
+                (c, (round(x0 + i * pitch), y0, round(x0 + (i + 1) * pitch), y1)) for i, c in enumerate(chars)
+            ]
+        out.extend(TextLine(c, box, line.confidence, (Word(c, box),)) for c, box in keys)
+    return out
+
+
 def _keyboard_present(lines: list[TextLine], size: tuple[int, int]) -> bool:
     """Many one-letter texts in rows across the lower half of the screen: a soft keyboard."""
     _, h = size
@@ -406,7 +433,7 @@ class WidgetExtractor:
         h, w = image.shape[:2]
         base = self._most_similar(image)
         lines, fraction = self._read_text(image, base)
-        lines = [t for t in lines if not is_icon_glyph(t.text)]
+        lines = split_key_rows([t for t in lines if not is_icon_glyph(t.text)], (w, h))
         boxes = detect_non_text(image, self.config)
         raws = merge_text_and_boxes(lines, boxes, (w, h), self.config)
         keyboard = _keyboard_present(lines, (w, h))
