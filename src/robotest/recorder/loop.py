@@ -490,7 +490,8 @@ class Recorder:
             return None
         role = state.station.role
         wanted = screen_thumbnail(app.rectified)
-        icons = [w for w in home.widgets if w.box.y0 > STATUS_BAND and w.kind is not WidgetKind.TEXT]
+        # an icon may be read as a glyph ("5") and its label as a word: any widget may be the way in
+        icons = [w for w in home.widgets if w.box.y0 > STATUS_BAND]
         icons.sort(key=lambda w: math.hypot(w.box.center.x - 0.5, w.box.center.y - 0.5))
         for icon in icons[:MAX_ICON_TRIES]:
             self._perform_recovery(0, role, Decision(OperationKind.CLICK, icon.box.center, None, icon))
