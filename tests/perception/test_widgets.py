@@ -122,10 +122,13 @@ def test_a_screen_visited_before_is_not_read_again(
 def test_a_keyboard_row_read_as_one_text_is_split_into_its_keys() -> None:
     letters = TextLine("qwertyuiop", (10, 900, 530, 950), 0.9, ())
     digits = TextLine("1 2 3 4 5 6 7 8 9 0", (10, 840, 530, 890), 0.9, ())
+    pair = TextLine("n m", (360, 960, 450, 990), 0.9, ())  # two keys read as one text
     words = TextLine("Coffee beans", (20, 700, 200, 730), 0.9, ())  # letters a word apart
+    ok = TextLine("OK", (200, 700, 270, 730), 0.9, ())  # a button's word, however wide its letters
     title = TextLine("qwertyuiop", (10, 100, 530, 150), 0.9, ())  # the upper half holds no keyboard
-    out = split_key_rows([letters, digits, words, title], (540, 1170))
-    assert [t.text for t in out] == [*"qwertyuiop", *"1234567890", "Coffee beans", "qwertyuiop"]
+    out = split_key_rows([letters, digits, pair, words, ok, title], (540, 1170))
+    texts = [*"qwertyuiop", *"1234567890", "n", "m", "Coffee beans", "OK", "qwertyuiop"]
+    assert [t.text for t in out] == texts
     assert out[0].box == (10, 900, 62, 950) and out[9].box == (478, 900, 530, 950)
 
 

@@ -281,15 +281,16 @@ KEY_PITCH = 0.06  # of the screen width: letters this far apart are a keyboard's
 
 
 def split_key_rows(lines: list[TextLine], size: tuple[int, int]) -> list[TextLine]:
-    """A row of a soft keyboard read as one text ("qwertyuiop", "1 2 3 4 5") becomes one text per
-    key: in the lower part of the screen, characters spaced as widely as keys (a word's letters
+    """A row of a soft keyboard read as one text ("qwertyuiop", "1 2 3 4 5", "n m") becomes one text
+    per key: in the lower part of the screen, characters spaced as widely as keys (a word's letters
     are a few times closer)."""
     w, h = size
     out: list[TextLine] = []
     for line in lines:
         chars = [c for c in line.text if not c.isspace()]
         x0, y0, x1, y1 = line.box
-        if len(chars) < 3 or y0 <= 0.45 * h or (x1 - x0) / len(chars) < KEY_PITCH * w:
+        spaced_pair = len(chars) == 2 and len(line.text.split()) == 2  # "5 6", "n m"; not "OK"
+        if (len(chars) < 3 and not spaced_pair) or y0 <= 0.45 * h or (x1 - x0) / len(chars) < KEY_PITCH * w:
             out.append(line)
             continue
         singles = [word for word in line.words if len(word.text.strip()) == 1]

@@ -47,7 +47,6 @@ from robotest.recorder.eyes import (
     Eyes,
     Look,
     ScreenKind,
-    keyboard_shown,
     region_likeness,
     screen_thumbnail,
     screens_agree,
@@ -373,26 +372,9 @@ class Recorder:
         if REF not in self.states:
             return True
         ref = self.states[REF]
-        dut_look, ref_look = self._require_look(self.states[DUT]), self._require_look(ref)
-        if screens_agree(dut_look, ref_look):
+        if screens_agree(self._require_look(self.states[DUT]), self._require_look(ref)):
             self._apart_steps = 0
             return True
-        if keyboard_shown(dut_look) != keyboard_shown(ref_look):
-            # one device's soft keyboard is up: back closes it (and only it)
-            role = DUT if keyboard_shown(dut_look) else REF
-            self._perform_recovery(step, role, Decision(OperationKind.BACK, motions.NavigationLayout().back))
-            agree = screens_agree(self._require_look(self.states[DUT]), self._require_look(ref))
-            self._event(
-                self.rig.clock.now_ns(),
-                step,
-                "mirror_resync",
-                f"closed the soft keyboard only the {'device under test' if role == DUT else 'reference'} "
-                "showed, " + ("now both show the same screen" if agree else "the screens still differ"),
-                agree=agree,
-            )
-            if agree:
-                self._apart_steps = 0
-                return True
         self._apart_steps += 1
         tries = self._apart_steps - RESYNC_AFTER
         if not 0 <= tries < RESYNC_TRIES:
