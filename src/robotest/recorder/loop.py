@@ -194,9 +194,8 @@ class Recorder:
         """Explore until the budget is spent or a stop is requested (Ctrl-C, SIGTERM)."""
         for role, state in self.states.items():
             self._observe(role, step=0)
-            if self.strategy.arm_kind != "none" and self._retreat(state) > 0:
-                # calibrating the other device left the arm in this camera's picture
-                self._observe(role, step=0)
+            if self.strategy.arm_kind != "none":
+                self._clear_first_view(state)
         for state in self.states.values():
             self._learn_launcher(state)
         step = 0
@@ -209,6 +208,18 @@ class Recorder:
                 on_step(self.progress)
         self.progress.interrupted = self._stop_requested
         return self.progress
+
+    def _clear_first_view(self, state: _StationState) -> None:
+        """Calibrating the other device may have left the arm in this camera's picture: step out of
+        it and look again. Where no way out is found from the parking pose, the first photo stands
+        (the first operation's retreat clears the view)."""
+        try:
+            moved = self._retreat(state)
+        except ArmError as err:
+            self._event(self.rig.clock.now_ns(), 0, "view_not_cleared", str(err), role=state.station.role)
+            return
+        if moved > 0:
+            self._observe(state.station.role, step=0)
 
     def request_stop(self) -> None:
         """Finish the current step, then end the session (safe from a signal handler)."""
