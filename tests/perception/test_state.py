@@ -1,10 +1,13 @@
 from __future__ import annotations
 
+import pytest
+
 from robotest.geometry import ScreenBox
 from robotest.perception.state import (
+    DialogKind,
     FreezeDetector,
     ScreenRegistry,
-    find_crash_dialog,
+    find_system_dialog,
     fingerprint,
     is_launcher,
 )
@@ -49,14 +52,36 @@ def test_registry_counts_distinct_screens() -> None:
     assert ids == [0, 1, 0, 1] and registry.count == 2
 
 
-def test_crash_dialog_is_found_by_its_text() -> None:
+@pytest.mark.parametrize(
+    ("title", "kind"),
+    [
+        ("Maps has stopped", DialogKind.CRASH),
+        ("ShopNow has stopp", DialogKind.CRASH),  # OCR cut a small title short
+        ("ShopNow has st0pped", DialogKind.CRASH),  # and read an o as a zero
+        ("Notes keeps stopping", DialogKind.CRASH),
+        ("Unfortunately, Maps has stopped", DialogKind.CRASH),
+        ("Maps isn't responding", DialogKind.ANR),
+        ("Maps isnt responding", DialogKind.ANR),
+    ],
+)
+def test_a_system_dialog_is_found_by_its_title(title: str, kind: DialogKind) -> None:
     dialog = [
-        w("Maps has stopped", 0.1, 0.4, 0.9, 0.45),
+        *SETTINGS,
+        w(title, 0.1, 0.4, 0.9, 0.45),
         w("Close app", 0.1, 0.5, 0.5, 0.55, WidgetKind.BUTTON),
     ]
-    found = find_crash_dialog(dialog)
-    assert found is not None and found.app == "Maps" and found.close_button is dialog[1]
-    assert find_crash_dialog(SETTINGS) is None
+    found = find_system_dialog(dialog)
+    assert found is not None and found.kind is kind and found.title is dialog[3]
+
+
+def test_a_crash_title_wins_over_a_not_responding_one_and_ordinary_screens_are_no_dialog() -> None:
+    anr = w("Maps isn't responding", 0.1, 0.3, 0.9, 0.35)
+    crash = w("Notes has stopped", 0.1, 0.4, 0.9, 0.45)
+    found = find_system_dialog([anr, crash])
+    assert found is not None and (found.kind, found.title) == (DialogKind.CRASH, crash)
+    assert find_system_dialog(SETTINGS) is None
+    stopwatch = [w("Stop watch", 0.1, 0.4, 0.9, 0.45), w("Stopped", 0.1, 0.5, 0.9, 0.55)]
+    assert find_system_dialog(stopwatch) is None
 
 
 def test_launcher_is_a_grid_of_labelled_icons() -> None:

@@ -90,6 +90,13 @@ def test_a_crash_dialog_is_known_by_a_title_ocr_cut_short() -> None:
     assert classify_screen((_text("Stop watch", 0.45),))[0] is ScreenKind.APP
 
 
+def test_a_not_responding_dialog_gives_its_title_as_evidence() -> None:
+    # the title is the evidence: the recorder finds the dialog's buttons below it when OCR misread them
+    title = "ShopNow isn't responding"
+    widgets = (_text(title, 0.4), _text("Wait", 0.5), _text("Close app", 0.55))
+    assert classify_screen(widgets, launcher=["ShopNow"]) == (ScreenKind.ANR_DIALOG, title)
+
+
 @pytest.mark.parametrize(("text", "responded"), [("10:{minute:02d}", False), ("Sale {minute}", True)])
 def test_a_clock_ticking_on_a_launcher_is_no_response(text: str, responded: bool) -> None:
     rng = np.random.default_rng(5)

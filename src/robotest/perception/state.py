@@ -1,5 +1,6 @@
 """GUI state, recognised visually: a fingerprint of a screen (layout + texts, robust to camera noise)
-to count distinct screens, and recognisers for the launcher, the crash dialog and a frozen app.
+to count distinct screens, and recognisers for the launcher, the system's crash and not-responding
+dialogs and a frozen app.
 """
 
 from __future__ import annotations
@@ -7,6 +8,7 @@ from __future__ import annotations
 import re
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from enum import StrEnum
 
 import numpy as np
 
@@ -87,25 +89,30 @@ class ScreenRegistry:
         return len(self.screens)
 
 
-_CRASH = re.compile(r"(has stopped|keeps stopping|isn.t responding|not responding)", re.IGNORECASE)
-_CLOSE = re.compile(r"\bclose app\b|\bclose\b", re.IGNORECASE)
-_STOPPED_APP = re.compile(r"^(?P<app>.+?)\s+(has stopped|keeps stopping|isn.t responding)", re.IGNORECASE)
+# OCR may cut a small dialog title short ("ShopNow has stopp") or read an o as a zero.
+_CRASH = re.compile(r"(has\s*st[o0]pp|keeps\s*st[o0]pp|unfortunately)", re.IGNORECASE)
+_ANR = re.compile(r"(isn.?t responding|not responding)", re.IGNORECASE)
+
+
+class DialogKind(StrEnum):
+    CRASH = "crash"  # "<App> has stopped", "<App> keeps stopping", "Unfortunately, <App> has stopped"
+    ANR = "anr"  # application not responding: "<App> isn't responding"
 
 
 @dataclass(frozen=True, slots=True)
-class CrashDialog:
-    app: str  # the app named by the dialog, "" if unreadable
-    close_button: Widget | None  # where to tap to dismiss it
+class SystemDialog:
+    kind: DialogKind
+    title: Widget  # the widget whose text gave the dialog away (its buttons are below it)
 
 
-def find_crash_dialog(widgets: Sequence[Widget]) -> CrashDialog | None:
-    """The system's crash (or not-responding) dialog, recognised by its texts."""
-    message = next((w for w in widgets if _CRASH.search(w.text)), None)
-    if message is None:
-        return None
-    match = _STOPPED_APP.search(message.text)
-    close = next((w for w in widgets if _CLOSE.search(w.text) and w is not message), None)
-    return CrashDialog(match.group("app").strip() if match else "", close)
+def find_system_dialog(widgets: Sequence[Widget]) -> SystemDialog | None:
+    """The system's crash or app-not-responding dialog, recognised by its title's text, tolerant of
+    OCR cutting it short or reading an o as a zero. A crash title anywhere wins over an ANR one."""
+    for kind, pattern in ((DialogKind.CRASH, _CRASH), (DialogKind.ANR, _ANR)):
+        title = next((w for w in widgets if pattern.search(w.text)), None)
+        if title is not None:
+            return SystemDialog(kind, title)
+    return None
 
 
 def is_launcher(widgets: Sequence[Widget]) -> bool:

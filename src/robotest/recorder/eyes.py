@@ -21,7 +21,7 @@ from robotest.perception.compare import CompareConfig, compare_screens
 from robotest.perception.ocr import OcrBackend, OcrConfig
 from robotest.perception.pipeline import PerceptionState, perceive
 from robotest.perception.screen import ScreenConfig
-from robotest.perception.state import ScreenFingerprint, ScreenRegistry
+from robotest.perception.state import DialogKind, ScreenFingerprint, ScreenRegistry, find_system_dialog
 from robotest.perception.types import Comparison, ScreenDetection, Widget, WidgetKind
 from robotest.perception.widgets import WidgetConfig
 from robotest.schema import messages as msg
@@ -45,9 +45,6 @@ THUMBNAIL_SIZE = (32, 72)  # width, height of a screen thumbnail (a phone's aspe
 # Measured over one 200-step session's 460 photos of two phones: the launcher against its learned photo
 # 0.999 or more, every other screen 0.49 at most.
 LAUNCHER_LIKENESS = 0.9
-# OCR may cut a small dialog title short ("ShopNow has stopp") or read an o as a zero.
-_CRASH = re.compile(r"(has\s*st[o0]pp|keeps\s*st[o0]pp|unfortunately)", re.IGNORECASE)
-_ANR = re.compile(r"(isn.?t responding|not responding)", re.IGNORECASE)
 _DIGITS = re.compile(r"\d")
 # a time of day as a clock shows it (OCR may read the colon as a dot); it ticks with no operation
 _CLOCK_TEXT = re.compile(r"^\s*\d{1,2}\s*[:.]\s*\d{2}\s*$")
@@ -77,16 +74,15 @@ class Look:
 def classify_screen(
     widgets: tuple[Widget, ...], app_label: str | None = None, launcher: list[str] | None = None
 ) -> tuple[ScreenKind, str]:
-    """Crash and ANR dialogs are recognised by their text. The launcher, when its look was learned at
-    the start of the session (``launcher``: its texts), by looking like it; otherwise by a grid of
-    short labels in rows, one of which is ``app_label``."""
+    """Crash and ANR dialogs are recognised by their title (:func:`find_system_dialog`), which is the
+    evidence returned. The launcher, when its look was learned at the start of the session
+    (``launcher``: its texts), by looking like it; otherwise by a grid of short labels in rows, one of
+    which is ``app_label``."""
+    dialog = find_system_dialog(widgets)
+    if dialog is not None:
+        kind = ScreenKind.CRASH_DIALOG if dialog.kind is DialogKind.CRASH else ScreenKind.ANR_DIALOG
+        return kind, dialog.title.text
     texts = [w.text for w in widgets if w.text]
-    for text in texts:
-        if _CRASH.search(text):
-            return ScreenKind.CRASH_DIALOG, text
-    for text in texts:
-        if _ANR.search(text):
-            return ScreenKind.ANR_DIALOG, text
     if launcher is not None:
         if launcher and texts_agree(_texts_below_status_bar(widgets), launcher):
             return ScreenKind.LAUNCHER, f"looks like the launcher ({', '.join(launcher[:4])})"
