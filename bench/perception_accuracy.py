@@ -57,7 +57,7 @@ from robotest.sim.apps.spec import load_app
 from robotest.sim.profiles import load_profile
 from robotest.sim.rig import SimRig, SimRigConfig, build_sim_rig
 from robotest.sim.scene import PlacementOptions
-from robotest.sim.world import StationTruth, _draw_arm
+from robotest.sim.world import StationTruth
 
 APPS = ("banking", "city", "diet", "hmi", "music", "notes", "settings", "shopping")
 DEVICES = ("hmi-7in-framed", "hmi-7in", "phone-notch", "phone-punch-hole", "phone-regular")
@@ -137,27 +137,6 @@ class Sample:
     arm_mask: np.ndarray  # undistorted photo px covered by the arm (truth)
 
 
-def arm_mask_of(rig: SimRig, shape: tuple[int, int]) -> np.ndarray:
-    """Undistorted photo pixels the arm covers, drawn by the simulator's own arm painter (evaluation
-    only: it reads the rig's private station and arm pose)."""
-    world = rig._world  # simulator truth, private: for the bench only
-    station = world._stations["dut"]
-    pose_source = world._arm_pose
-    canvas = np.zeros((*station.canvas_size[::-1], 3), np.uint8)
-    if pose_source is not None:
-        _draw_arm(canvas, station.intrinsics, station.pose, station.to_canvas, list(pose_source()))
-    covered = canvas.max(axis=2) > 0
-    # canvas px = undistorted px + the canvas translation
-    tx, ty = (round(float(v)) for v in station.to_canvas[:2, 2])
-    h, w = shape
-    out = np.zeros((h, w), bool)
-    ys, xs = np.mgrid[0:h, 0:w]
-    cy, cx = ys + ty, xs + tx
-    inside = (cy >= 0) & (cy < covered.shape[0]) & (cx >= 0) & (cx < covered.shape[1])
-    out[inside] = covered[cy[inside], cx[inside]]
-    return out
-
-
 def make_sample(index: int, seed: int, rng: np.random.Generator) -> Sample:
     config = rig_config(index, seed)
     with build_sim_rig(config) as rig:
@@ -168,7 +147,7 @@ def make_sample(index: int, seed: int, rng: np.random.Generator) -> Sample:
         photo = rig.cameras["dut"].capture().image
         truth = rig.truth.station("dut")
         panel_image = rig.truth.panel_image("dut").copy()
-        arm = arm_mask_of(rig, (int(photo.shape[0]), int(photo.shape[1])))
+        arm = rig.truth.arm_mask("dut")  # undistorted photo px under the arm
     size = (int(photo.shape[1]), int(photo.shape[0]))
     return Sample(
         index,

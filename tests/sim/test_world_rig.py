@@ -9,7 +9,9 @@ import pytest
 from robotest.arm.base import Arm
 from robotest.camera.base import Camera
 from robotest.errors import ConfigError
+from robotest.geometry import DeskPoint
 from robotest.sim.apps import AppState
+from robotest.sim.camera_model import project
 from robotest.sim.rig import SimRig, SimRigConfig, build_sim_rig
 
 
@@ -76,6 +78,31 @@ def test_the_monkey_door_reaches_the_device_without_the_arm() -> None:
         assert rig.arm.travel_mm == 0
         with pytest.raises(ConfigError, match="'ref'"):
             rig.monkey_injector("ref")
+
+
+def test_the_arm_mask_is_empty_with_the_arm_swung_aside_and_covers_the_stylus_over_the_screen() -> None:
+    with build_sim_rig(SimRigConfig(app="settings", seed=1)) as rig:  # the phone lies at +y of the base
+        truth = rig.truth.station("dut")
+        photo_shape = rig.cameras["dut"].capture().image.shape[:2]
+        home = rig.arm.position()
+        rig.arm.move_to(DeskPoint(0.0, -200.0, 100.0), 150.0)  # the -y side: out of the camera's view
+        aside = rig.truth.arm_mask("dut")
+        assert aside.shape == photo_shape and aside.dtype == np.bool_
+        assert not aside.any()
+
+        w, h = truth.panel_frame.geometry.resolution_px
+        centre = truth.panel_frame.panel_to_desk(w / 2, h / 2)
+        tip = DeskPoint(centre.x, centre.y, centre.z + 15.0)  # hovering over the middle of the screen
+        rig.arm.move_to(home, 150.0)  # round the base, not over it (out of the arm's reach)
+        rig.arm.move_to(tip, 150.0)
+        over = rig.truth.arm_mask("dut")
+        assert over.shape == photo_shape
+        assert 0 < over.mean() < 0.5
+        px, _ = project(truth.intrinsics, truth.camera_pose, np.array([[tip.x, tip.y, tip.z]]))
+        x, y = (float(v) for v in px[0])
+        screen = truth.corners_undistorted_px.astype(np.float32)
+        assert cv2.pointPolygonTest(screen, (x, y), False) > 0  # the camera sees the tip over the screen
+        assert over[round(y), round(x)]  # and the mask covers it there
 
 
 def test_calibration_photos_show_the_whole_board() -> None:

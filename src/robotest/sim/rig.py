@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 from typing import Literal
 
 import numpy as np
+from numpy.typing import NDArray
 
 from robotest.arm.base import Arm
 from robotest.arm.drivers.sim import GantryArm, SimArm
@@ -122,6 +123,11 @@ class SimTruth:
     def panel_image(self, role: str) -> ImageU8:
         """What ``role``'s panel emits right now (its own render, before any camera)."""
         return self._device(role).render().copy()
+
+    def arm_mask(self, role: str) -> NDArray[np.bool_]:
+        """Pixels of ``role``'s undistorted photo (the photo's height x width) that the arm covers as
+        posed now, drawn by the simulator's own arm painter: where a widget is hidden from the camera."""
+        return self._world.arm_mask(role)
 
     def coverage(self, role: str) -> Coverage:
         return self._device(role).coverage()

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 
 import cv2
 import numpy as np
+from numpy.typing import NDArray
 
 from robotest.clock import SimClock
 from robotest.errors import ConfigError, DeviceError
@@ -116,8 +117,9 @@ class _Station:
         w, h = self.frame.geometry.resolution_px
         return self._project_panel(np.array([[0, 0], [w, 0], [w, h], [0, h]], dtype=np.float64))
 
-    def render(self, panel_image: ImageU8, arm_points: Sequence[DeskPoint] | None) -> bytes:
-        """The station's webcam photo (JPEG) of the panel showing ``panel_image``, the arm posed so."""
+    def render(self, panel_image: ImageU8, arm_points: Sequence[DeskPoint]) -> bytes:
+        """The station's webcam photo (JPEG) of the panel showing ``panel_image``, the arm posed so
+        (no points: no arm)."""
         w, h = self.frame.geometry.resolution_px
         if panel_image.shape != (h, w, 3) or panel_image.dtype != np.uint8:
             raise DeviceError(
@@ -314,8 +316,11 @@ class SimWorld:
         advanced to it)."""
         station = self._station(role)
         self.advance_devices(at_ns)
-        arm = list(self._arm_pose()) if self._arm_pose is not None else None
-        return station.render(self._devices[role].render(), arm)
+        return station.render(self._devices[role].render(), self._arm_points())
+
+    def _arm_points(self) -> list[DeskPoint]:
+        """The arm's link points (base … tip, desk mm) as posed now; none without a pose source."""
+        return list(self._arm_pose()) if self._arm_pose is not None else []
 
     def truth(self, role: str) -> StationTruth:
         """Simulator truth for ``role``'s station. Evaluation and /sim logging only (non-intrusive rule)."""
@@ -331,6 +336,22 @@ class SimWorld:
             panel_frame=station.frame,
             panel=self._devices[role].truth(),
         )
+
+    def arm_mask(self, role: str) -> NDArray[np.bool_]:
+        """Which undistorted photo pixels of ``role``'s camera the arm covers as it is posed now: an
+        ``intrinsics.height`` x ``intrinsics.width`` boolean image, drawn by the same painter as the
+        photos (anti-aliased edges count as covered). All False when no link is in view. Evaluation
+        only (non-intrusive rule)."""
+        station = self._station(role)
+        cw, ch = station.canvas_size
+        canvas = np.zeros((ch, cw, 3), np.uint8)
+        arm = self._arm_points()
+        if arm:
+            _draw_arm(canvas, station.intrinsics, station.pose, station.to_canvas, arm)
+        # the canvas is the undistorted image padded by an integer offset on every side
+        ox, oy = station.pipeline.distortion.offset
+        intr = station.intrinsics
+        return np.asarray(canvas[oy : oy + intr.height, ox : ox + intr.width].max(axis=2) > 0, np.bool_)
 
     def chessboard_photos(self, role: str, board: Chessboard, count: int) -> list[ChessboardPhoto]:
         """Photos of ``board`` held at varied poses over ``role``'s device (Zhang's method), through the
