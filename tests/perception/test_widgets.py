@@ -13,6 +13,7 @@ from robotest.perception.widgets import (
     WidgetConfig,
     WidgetExtractor,
     apply_nesting_rule,
+    attach_captions,
     containment,
     detect_non_text,
     is_icon_glyph,
@@ -130,6 +131,31 @@ def test_a_keyboard_row_read_as_one_text_is_split_into_its_keys() -> None:
     texts = [*"qwertyuiop", *"1234567890", "n", "m", "Coffee beans", "OK", "qwertyuiop"]
     assert [t.text for t in out] == texts
     assert out[0].box == (10, 900, 62, 950) and out[9].box == (478, 900, 530, 950)
+
+
+def test_an_icon_and_its_caption_below_are_one_widget() -> None:
+    # a phone screen 540 x 1170 px; boxes in screen fractions
+    aspect = 540 / 1170
+    tab_icon = (WidgetKind.BUTTON, ScreenBox(0.15, 0.880, 0.18, 0.894), "", 1.0)  # 16 x 16 px
+    tab_caption = (WidgetKind.TEXT, ScreenBox(0.10, 0.898, 0.23, 0.912), "Library", 0.9)
+    unread_icon = (WidgetKind.BUTTON, ScreenBox(0.45, 0.880, 0.48, 0.894), "", 1.0)
+    unread_caption = (WidgetKind.SWITCH, ScreenBox(0.40, 0.898, 0.53, 0.912), "", 1.0)  # a wide, short blob
+    row_icon = (WidgetKind.BUTTON, ScreenBox(0.05, 0.300, 0.08, 0.314), "", 1.0)
+    beside = (WidgetKind.TEXT, ScreenBox(0.10, 0.300, 0.40, 0.314), "Wi-Fi", 0.9)  # beside, not below
+    far_below = (WidgetKind.TEXT, ScreenBox(0.03, 0.340, 0.20, 0.354), "Network", 0.9)  # a row further down
+    off_centre = (WidgetKind.BUTTON, ScreenBox(0.70, 0.500, 0.73, 0.514), "", 1.0)
+    shifted = (WidgetKind.TEXT, ScreenBox(0.76, 0.518, 0.90, 0.532), "Share", 0.9)
+    found = [tab_icon, tab_caption, unread_icon, unread_caption]
+    found += [row_icon, beside, far_below, off_centre, shifted]
+    out = attach_captions(found, aspect)
+    merged = [f for f in out if f[0] is WidgetKind.BUTTON and f[1].y1 > 0.9]
+    assert [(f[2], f[1]) for f in merged] == [
+        ("Library", ScreenBox(0.10, 0.880, 0.23, 0.912)),
+        ("", ScreenBox(0.40, 0.880, 0.53, 0.912)),
+    ]
+    assert len(out) == len(found) - 2
+    for kept in (row_icon, beside, far_below, off_centre, shifted):
+        assert kept in out
 
 
 def test_icon_glyphs_are_not_text() -> None:

@@ -344,6 +344,42 @@ def attach_labels(
     return [f for i, f in enumerate(out) if i not in used]  # out[i] stands for found[i]
 
 
+def attach_captions(
+    found: list[tuple[WidgetKind, ScreenBox, str, float]], screen_aspect: float
+) -> list[tuple[WidgetKind, ScreenBox, str, float]]:
+    """An icon and the caption centred just below it are one widget (a tab, a launcher icon): a tap on
+    either does the same, and the caption says what. The caption may be unread (tiny text is boxed by
+    the edge detector as a wide, short blob). ``screen_aspect``: the screen's width / height in px."""
+    used: set[int] = set()
+    out: list[tuple[WidgetKind, ScreenBox, str, float]] = []
+    for i, (kind, icon, text, confidence) in enumerate(found):
+        if i in used or text or kind in (WidgetKind.KEY, WidgetKind.SLIDER):
+            continue
+        if not 0.6 <= icon.width * screen_aspect / max(icon.height, 1e-9) <= 1.7:
+            continue
+        best, best_gap = -1, 1.0  # a caption sits within an icon's height below it
+        for j, (c_kind, caption, c_text, _) in enumerate(found):
+            if j == i or j in used or c_kind is WidgetKind.KEY:
+                continue
+            gap = (caption.y0 - icon.y1) / icon.height
+            centred = abs((caption.x0 + caption.x1) - (icon.x0 + icon.x1)) / 2 <= 0.5 * icon.width
+            caption_like = (
+                caption.height <= 1.6 * icon.height
+                and caption.width <= 5 * icon.width
+                and (bool(c_text) or caption.width * screen_aspect > caption.height)
+            )
+            if -0.3 <= gap < best_gap and centred and caption_like:
+                best, best_gap = j, gap
+        if best >= 0:
+            used.update((i, best))
+            _, caption, c_text, c_conf = found[best]
+            union = ScreenBox(
+                min(icon.x0, caption.x0), icon.y0, max(icon.x1, caption.x1), max(icon.y1, caption.y1)
+            )
+            out.append((WidgetKind.BUTTON, union, c_text, min(confidence, c_conf)))
+    return out + [f for i, f in enumerate(found) if i not in used]
+
+
 # ---------------------------------------------------------------------------------------------- ids
 
 
@@ -444,7 +480,7 @@ class WidgetExtractor:
             x0, y0, x1, y1 = raw.box
             box = ScreenBox(max(0.0, x0 / w), max(0.0, y0 / h), min(1.0, x1 / w), min(1.0, y1 / h))
             found.append((guess_kind(image, raw, keyboard, labels), box, raw.text, raw.confidence))
-        found = attach_labels(found)
+        found = attach_captions(attach_labels(found), w / h)
         found.sort(key=lambda f: (round(f[1].y0, 3), f[1].x0))
         previous = base[0].extraction.widgets if base is not None else ()
         result = Extraction(assign_ids(found, previous), tuple(lines), fraction)
