@@ -6,12 +6,14 @@ from __future__ import annotations
 
 import cv2
 import numpy as np
+import pytest
 
 from robotest.perception.screen import (
     ScreenConfig,
     _value_float,
     choose_orientation,
     detect_screen,
+    extend_to_body,
     fit_screen_in_body,
     text_line_mass,
 )
@@ -75,6 +77,33 @@ def test_unlit_glass_along_a_side_is_not_screen() -> None:
     )
     assert fitted is not None
     assert np.abs(fitted[0] - corners(x, y, w, h - 30)).max() < 1.0
+
+
+DARK_UI = 34  # a dark theme's background, a little lighter than the housing (24)
+
+
+@pytest.mark.parametrize("kept", ["top", "bottom"])
+def test_a_dark_ui_cut_short_at_its_own_boundary_is_extended_to_the_body(kept: str) -> None:
+    # the part of a dark screen taken for the screen: its sides on the screen's edges but one, which
+    # lies across the UI (a bar's or card's boundary)
+    image = draw_device(DARK_UI)
+    x, y, w, h = SCREEN
+    part = corners(x, y, w, 0.4 * h) if kept == "top" else corners(x, y + 0.6 * h, w, 0.4 * h)
+    extended = extend_to_body(_value_float(image), part, 48)
+    assert extended is not None
+    assert np.abs(extended - corners(x, y, w, h)).max() < 2.0
+
+
+def test_a_screen_found_whole_is_not_extended() -> None:
+    x, y, w, h = SCREEN
+    assert extend_to_body(_value_float(draw_device(DARK_UI)), corners(x, y, w, h), 48) is None
+
+
+def test_a_screen_is_not_extended_over_unlit_glass() -> None:
+    # 80 px of black glass below the lit screen, then the bezel: as uniform as housing, not screen
+    image = draw_device(DARK_UI, strip=80)
+    x, y, w, h = SCREEN
+    assert extend_to_body(_value_float(image), corners(x, y, w, h - 80), 48) is None
 
 
 def test_detect_screen_finds_the_drawn_device() -> None:

@@ -780,11 +780,11 @@ def _band_stats(
     return float(np.median(spread)) <= tolerance and float(np.median(steps)) <= 3.0, level
 
 
-def _beyond_level(scan: _SideScan, outline: _Line) -> float | None:
-    """Median brightness 2..6 px outside ``outline`` (None if that is outside the scan)."""
+def _beyond_level(scan: _SideScan, outline: _Line, near: float = 2.0, far: float = 6.0) -> float | None:
+    """Median brightness ``near``..``far`` px outside ``outline`` (None if that is outside the scan)."""
     at = scan.offsets[None, :]
     edge = (outline.offset + outline.slope * scan.u)[:, None]
-    values = scan.profiles[(at >= edge + 2.0) & (at <= edge + 6.0)]
+    values = scan.profiles[(at >= edge + near) & (at <= edge + far)]
     return float(np.median(values)) if values.size >= len(scan.u) else None
 
 
@@ -1178,6 +1178,126 @@ def _grown(quad: Quad) -> list[Quad]:
     return out
 
 
+@dataclass(frozen=True, slots=True)
+class _Rise:
+    """An edge outside a scanned side across which brightness rises outward: a body's outline (the
+    desk beyond the housing) or a light UI element's edge (beyond a dark UI's background)."""
+
+    line: _Line
+    inside: float  # level 2..6 px inside it
+    beyond: float  # level 2..6 px beyond it
+
+
+def extend_to_body(value_f: NDArray[np.float32], quad: Quad, samples: int) -> Quad | None:
+    """A dark UI cut short at its own boundary (an app bar, a card on a black background) passes for the
+    screen, its bezel invisible against it. The body around it tells: the screen ends one bezel width
+    inside the body's outline on every side. Sides whose outline is a bezel width away stay; a side
+    whose outline is much further out moves out to one bezel width inside it, if what it takes in shows
+    a UI (a chin or unlit glass is as dark and uniform as the housing). None if no side moves."""
+    sides = side_lengths(quad)
+    size = math.sqrt(abs(polygon_area(quad)))
+    scans: list[_SideScan] = []
+    rises: list[list[_Rise]] = []  # per side, inner to outer
+    for i in range(4):
+        across = float(max(sides[(i + 1) % 4], sides[(i + 3) % 4]))
+        # the screen may go on for three times the part seen (a dark UI's light card at one end of it)
+        scan = _scan_side(value_f, quad[i], quad[(i + 1) % 4], max(10.0, 4.0 * across), samples, 1.0)
+        scans.append(scan)
+        rises.append(_rising_edges(scan))
+    nearest = [r[0].inside for r in rises if r]
+    if len(nearest) < 2:
+        return None
+    # an outline rises from the housing, darker than a UI's background (glare may lighten one side)
+    housing = min(nearest) + 20.0
+    outlines = [[r for r in side if r.inside <= housing] for side in rises]
+    if sum(bool(o) for o in outlines) < 2:
+        return None
+    # and beyond it lies the desk, as beyond the other sides' outlines (a UI's light text or card
+    # rises from a dark background too)
+    desk = float(np.median([o[0].beyond for o in outlines if o]))
+    outlines = [[r for r in o if abs(r.beyond - desk) <= 50.0] for o in outlines]
+    firsts = [o[0] for o in outlines if o]
+    if not firsts:
+        return None
+    # a side at the screen's edge has the outline a bezel width out (a thick HMI bezel may be a
+    # quarter of the part seen); a side left inside the screen a little has it a little further
+    reach_near = max(0.15 * size, 1.6 * min(r.line.offset for r in firsts))
+    near = [r for r in firsts if r.line.offset <= reach_near]
+    if len(near) < 2:
+        return None
+    bezel = min(r.line.offset for r in near)
+    lines, moved = [], False
+    for scan, o in zip(scans, outlines, strict=True):
+        if o and o[0].line.offset > max(reach_near, 2.0 * bezel + 4.0):
+            # the first outline out, or a stronger one just beyond it (the faint edge of a dark bar):
+            # nothing beyond the body is the device
+            first = o[0].line.offset
+            body = max((r for r in o if r.line.offset <= first + 3.0 * bezel), key=lambda r: r.line.strength)
+            edge = body.line.offset - bezel
+            if _shows_ui(scan, 0.0, edge, body.inside):
+                lines.append(_Line(edge, body.line.slope, body.line.strength, -1))
+                moved = True
+                continue
+        lines.append(_Line(0.0, 0.0, 1.0, 1))
+    return _quad_of_lines(scans, lines) if moved else None
+
+
+def _rising_edges(scan: _SideScan) -> list[_Rise]:
+    """The edges outside a scanned side that could be a body's outline: brightness rises outward
+    across them, clearly."""
+    found = []
+    for line in scan.lines:
+        if line.polarity < 0 or line.offset < 1.0 or line.strength < 4.0:
+            continue
+        inside = _beyond_level(scan, _Line(line.offset - 8.0, line.slope, 0.0, 0))
+        beyond = _beyond_level(scan, line)
+        # the desk goes on beyond an outline; a row of text or a thin bar ends a few px beyond
+        further = _beyond_level(scan, line, 8.0, 16.0)
+        if inside is None or beyond is None or further is None:
+            continue
+        if min(beyond, further) >= inside + 8.0:
+            found.append(_Rise(line, inside, beyond))
+    return found
+
+
+def _to_body(value_f: NDArray[np.float32], quad: Quad, image_area: float, config: ScreenConfig) -> Quad:
+    """``quad`` extended to the body around it (:func:`extend_to_body`), or as it is."""
+    extended = extend_to_body(value_f, quad, config.side_samples)
+    if extended is None or not _plausible(extended, image_area, config):
+        return quad
+    # the moved sides' corners lean on the kept sides' angles, fitted on a short stretch: fit the bezel
+    # again, unless that takes back what was added (the UI's boundary was the stronger edge)
+    refit = fit_screen_in_body(value_f, extended, config.side_samples)
+    if refit is None or not _plausible(refit[0], image_area, config):
+        return extended
+    return refit[0] if polygon_area(refit[0]) >= 0.85 * polygon_area(extended) else extended
+
+
+def _shows_ui(scan: _SideScan, start: float, end: float, housing: float) -> bool:
+    """The band between ``start`` and ``end`` px outside the scanned side is part of a screen: lit
+    (brighter than the housing) or holding a UI (texts, icons: contrast along the side), where a
+    chin or unlit glass is as dark and as uniform as the housing."""
+    at = scan.offsets
+    values = scan.profiles[:, (at > start + 1.0) & (at < end - 1.0)]
+    if values.size == 0:
+        return False
+    along = np.std(values, axis=0)  # per offset: how much the band varies along the side
+    return float(np.median(values)) >= housing + 6.0 or float(np.percentile(along, 90)) >= 8.0
+
+
+def _plausible(quad: Quad, image_area: float, config: ScreenConfig) -> bool:
+    """A screen's size in the photo, nearly right angles, and no more elongated than a display."""
+    area = polygon_area(quad)
+    if not config.min_area_fraction * image_area <= area <= config.max_area_fraction * image_area:
+        return False
+    if float(np.abs(_interior_angles_deg(quad) - 90).max()) > 35:
+        return False
+    sides = side_lengths(quad)
+    across, along = sorted((float(sides[0] + sides[2]), float(sides[1] + sides[3])))
+    # no display is that elongated: a screen grown across the desk to a decoy
+    return along <= MAX_SCREEN_ASPECT * across
+
+
 def _contains(outer: Quad, inner: Quad) -> bool:
     """Every corner of ``inner`` lies inside ``outer`` (a pixel of tolerance), and it is much smaller
     (not the same screen with a strip more or less)."""
@@ -1240,15 +1360,8 @@ def detect_screen(
         if fitted is None:
             return None
         quad, evidence = fitted
-        area = polygon_area(quad)
-        if not config.min_area_fraction * image_area <= area <= config.max_area_fraction * image_area:
+        if not _plausible(quad, image_area, config):
             return None
-        if float(np.abs(_interior_angles_deg(quad) - 90).max()) > 35:
-            return None
-        sides = side_lengths(quad)
-        across, along = sorted((float(sides[0] + sides[2]), float(sides[1] + sides[3])))
-        if along > MAX_SCREEN_ASPECT * across:
-            return None  # no display is that elongated: a screen grown across the desk to a decoy
         look = _score(v_small, edges_small, _Candidate(quad * scale, 1.0))
         # a screen shows a UI: a blank sheet or sticky note framed by the desk is no screen
         texture = min(1.0, _edge_density(edges_small, quad * scale) / 0.02)
@@ -1289,6 +1402,7 @@ def detect_screen(
             nearly = total >= 0.75 * best_total or evidence >= best_evidence - 0.05
             if nearly and _contains(quad, best_quad):
                 best_total, best_evidence, best_quad = total, evidence, quad
+        best_quad = _to_body(value_f, best_quad, image_area, config)
         # sub-pixel, and the sides' exact angles (the bezel search tries them in 1-degree steps): the
         # strongest edge right at each side (the outline is further out than this)
         for _ in range(2):
@@ -1297,6 +1411,8 @@ def detect_screen(
                 break
             best_quad = refined[0]
         settled = (best_total, best_quad)
+    elif settled is not None:
+        settled = (settled[0], _to_body(value_f, settled[1], image_area, config))
     if settled is None:
         return ScreenDetection.not_found(best_score)
     score, quad = settled
