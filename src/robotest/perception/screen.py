@@ -574,16 +574,21 @@ def snap_to_bezel(value_f: NDArray[np.float32], quad: Quad, samples: int) -> Qua
         shifts.append(0.0 if shift is None else shift)
     if max(abs(v) for v in shifts) < 0.75:
         return quad
-    moved = []
-    for i, shift in enumerate(shifts):
-        a, b = quad[i], quad[(i + 1) % 4]
-        tangent = (b - a) / float(np.linalg.norm(b - a))
-        normal = np.array([tangent[1], -tangent[0]])
-        moved.append(_SideFit((a + b) / 2 + shift * normal, tangent, 1.0, 0.0, shift))
-    snapped = _intersect_fits(moved)
+    snapped = _shifted(quad, shifts)
     if snapped is None or abs(polygon_area(snapped)) < 0.3 * abs(polygon_area(quad)):
         return None
     return snapped
+
+
+def _shifted(quad: Quad, shifts: list[float]) -> Quad | None:
+    """``quad`` with each side moved along its outward normal by its shift (px), kept parallel."""
+    moved = []
+    for side, shift in enumerate(shifts):
+        a, b = quad[side], quad[(side + 1) % 4]
+        tangent = (b - a) / float(np.linalg.norm(b - a))
+        normal = np.array([tangent[1], -tangent[0]])
+        moved.append(_SideFit((a + b) / 2 + shift * normal, tangent, 1.0, 0.0, shift))
+    return _intersect_fits(moved)
 
 
 def _bezel_offset(profile: NDArray[np.float32], offsets: NDArray[np.float64], size: float) -> float | None:
@@ -1539,13 +1544,7 @@ def follow_ring(
     ]
     if max(abs(v) for v in final) == 0.0:
         return quad.copy()
-    moved = []
-    for side, shift in enumerate(final):
-        a, b = quad[side], quad[(side + 1) % 4]
-        tangent = (b - a) / float(np.linalg.norm(b - a))
-        normal = np.array([tangent[1], -tangent[0]])
-        moved.append(_SideFit((a + b) / 2 + shift * normal, tangent, 1.0, 0.0, shift))
-    return _intersect_fits(moved)
+    return _shifted(quad, final)
 
 
 @dataclass
