@@ -5,6 +5,7 @@ glass plane, plus the sighting noise measured on the simulated rig (0.3 px, ~0.1
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 import pytest
@@ -100,8 +101,13 @@ def test_an_uncertain_fit_is_refused_with_the_taps_it_would_miss() -> None:
 def test_a_screen_quad_of_the_wrong_size_is_refused() -> None:
     """The screen detector took a UI boundary for the screen's top edge: the sightings measure the
     quad on the desk, and it is not the device's screen."""
-    with pytest.raises(CalibrationError, match=r"measures 64\.\d x 139\.\d mm .* screen is 64 x 108 mm"):
+    wrong_size = r"measures 64\.\d x 139\.\d mm .* screen is 64 x 108 mm"
+    with pytest.raises(CalibrationError, match=wrong_size) as refusal:
         fit_screen_map(sightings(2), ArmCalibrationParams(), GLASS_Z, (64.0, 108.0))
+    # where the sightings were (3 of the grid's points lie under the screen's lower edge, and parallax
+    # takes one beside it), and the camera height they imply (the true one: 412 mm above the glass)
+    message = str(refusal.value)
+    assert re.search(r"\b2 of 36 were over the screen .* the camera 41\d mm above the glass", message)
     with pytest.raises(CalibrationError, match="turned a quarter"):
         fit_screen_map(sightings(2), ArmCalibrationParams(), GLASS_Z, (139.0, 64.0))
     with pytest.raises(ConfigError, match="screen_size_mm"):

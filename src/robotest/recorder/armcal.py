@@ -500,10 +500,25 @@ def _coarse_fit(session: _Session) -> _Affine:
     )
 
 
-_MISTAKEN_SCREEN = (
-    "the screen's outline was mistaken (an edge inside the picture, or the body's outline) or turned "
-    "a quarter; show a plain bright page on the device, check the device profile (size_mm), and re-run"
-)
+def _wrong_size(
+    found: tuple[float, float],
+    screen_size_mm: tuple[float, float],
+    points: list[CalibrationPoint],
+    camera_above_glass_mm: float,
+) -> CalibrationError:
+    """The refusal of a screen the sightings measure at the wrong size: the quad or the sightings are
+    wrong. Sightings all beside the screen extrapolate to it (their noise grows with the distance),
+    and a look-alike taken for the tip puts the camera at the wrong height."""
+    over = sum(0.0 <= p.screen_low[0] <= 1.0 and 0.0 <= p.screen_low[1] <= 1.0 for p in points)
+    return CalibrationError(
+        f"calibrate arm: the screen found in the photo measures {found[0]:.1f} x {found[1]:.1f} mm on the "
+        f"desk, but the device's screen is {screen_size_mm[0]:g} x {screen_size_mm[1]:g} mm. Either the "
+        "screen's outline was mistaken (an edge inside the picture, or the body's outline) or turned a "
+        f"quarter, or the stylus sightings are: {over} of {len(points)} were over the screen (the others "
+        f"extrapolate to it), and they put the camera {camera_above_glass_mm:.0f} mm above the glass. Show "
+        "a plain bright page on the device, check the device profile (size_mm) and the camera's height, "
+        "and re-run"
+    )
 
 
 def _consistent_subset(
@@ -948,11 +963,7 @@ def fit_screen_map(
         if max(abs(found[0] - screen_size_mm[0]), abs(found[1] - screen_size_mm[1])) > (
             params.screen_size_tolerance_mm
         ):
-            raise CalibrationError(
-                f"calibrate arm: the screen found in the photo measures {found[0]:.1f} x {found[1]:.1f} mm "
-                f"on the desk, but the device's screen is {screen_size_mm[0]:g} x {screen_size_mm[1]:g} mm: "
-                f"{_MISTAKEN_SCREEN}"
-            )
+            raise _wrong_size(found, screen_size_mm, points, float(fit.theta[8]) - glass_z_mm)
         sized = partial(base, screen_size_mm=screen_size_mm, size_weight=size_weight)
         fit = _robust_fit(points, fit.theta, glass_z_mm, sized)
         _check_rejected(fit, params)
