@@ -786,7 +786,8 @@ def _band_stats(
 
 
 def _beyond_level(scan: _SideScan, outline: _Line, near: float = 2.0, far: float = 6.0) -> float | None:
-    """Median brightness ``near``..``far`` px outside ``outline`` (None if that is outside the scan)."""
+    """Median brightness ``near``..``far`` px outside ``outline`` (negative: inside it; None if that is
+    outside the scan)."""
     at = scan.offsets[None, :]
     edge = (outline.offset + outline.slope * scan.u)[:, None]
     values = scan.profiles[(at >= edge + near) & (at <= edge + far)]
@@ -1239,7 +1240,7 @@ def extend_to_body(value_f: NDArray[np.float32], quad: Quad, samples: int) -> Qu
             first = o[0].line.offset
             body = max((r for r in o if r.line.offset <= first + 3.0 * bezel), key=lambda r: r.line.strength)
             edge = body.line.offset - bezel
-            if _shows_ui(scan, 0.0, edge, body.inside):
+            if _shows_ui(scan, edge, body.inside):
                 lines.append(_Line(edge, body.line.slope, body.line.strength, -1))
                 moved = True
                 continue
@@ -1254,7 +1255,7 @@ def _rising_edges(scan: _SideScan) -> list[_Rise]:
     for line in scan.lines:
         if line.polarity < 0 or line.offset < 1.0 or line.strength < 4.0:
             continue
-        inside = _beyond_level(scan, _Line(line.offset - 8.0, line.slope, 0.0, 0))
+        inside = _beyond_level(scan, line, -6.0, -2.0)
         beyond = _beyond_level(scan, line)
         # the desk goes on beyond an outline; a row of text or a thin bar ends a few px beyond
         further = _beyond_level(scan, line, 8.0, 16.0)
@@ -1278,12 +1279,12 @@ def _to_body(value_f: NDArray[np.float32], quad: Quad, image_area: float, config
     return refit[0] if polygon_area(refit[0]) >= 0.85 * polygon_area(extended) else extended
 
 
-def _shows_ui(scan: _SideScan, start: float, end: float, housing: float) -> bool:
-    """The band between ``start`` and ``end`` px outside the scanned side is part of a screen: lit
-    (brighter than the housing) or holding a UI (texts, icons: contrast along the side), where a
-    chin or unlit glass is as dark and as uniform as the housing."""
+def _shows_ui(scan: _SideScan, width: float, housing: float) -> bool:
+    """The band ``width`` px wide outside the scanned side is part of a screen: lit (brighter than the
+    housing) or holding a UI (texts, icons: contrast along the side), where a chin or unlit glass is
+    as dark and as uniform as the housing."""
     at = scan.offsets
-    values = scan.profiles[:, (at > start + 1.0) & (at < end - 1.0)]
+    values = scan.profiles[:, (at > 1.0) & (at < width - 1.0)]
     if values.size == 0:
         return False
     along = np.std(values, axis=0)  # per offset: how much the band varies along the side
