@@ -13,6 +13,7 @@ from robotest.perception.calibration import Undistorter
 from robotest.perception.screen import (
     ScreenConfig,
     ScreenTracker,
+    _outline_quads,
     _value_float,
     camera_to_screen,
     detect_screen,
@@ -53,6 +54,37 @@ def test_detects_the_screen_with_subpixel_corners(theme: str, kwargs: dict[str, 
     )
     assert errors.max() < 2.0, errors
 
+
+
+@pytest.mark.parametrize("seed", [5, 7])
+def test_finds_a_dark_screen_with_the_arm_across_its_body(seed: int) -> None:
+    # the arm is as dark as the housing: the dark region's hull takes it in (these two poses failed
+    # before the body was read from its outline's straight runs)
+    gui = render_gui(theme="dark", seed=seed)
+    photo = photograph(gui.image, seed=100 + seed, arm=True)
+    detection = detect_screen(Undistorter(photo.calibration).undistort(photo.raw))
+    assert detection.found
+    errors = min(
+        (corner_errors(photo, tuple(np.roll(np.asarray(detection.corners_px), k, axis=0))) for k in range(4)),
+        key=lambda e: float(e.mean()),
+    )
+    assert errors.max() < 2.0, errors
+
+
+def test_outline_quads_see_a_body_past_the_arm_lying_across_it() -> None:
+    image = np.full((360, 640), 150, np.uint8)
+    body = np.array([[250.0, 80.0], [400.0, 110.0], [360.0, 310.0], [210.0, 280.0]])
+    cv2.fillConvexPoly(image, np.round(body).astype(np.int32), 30)
+    arm = np.array([[380, 180], [420, 200], [640, 20], [640, 0], [600, 0]], np.int32)
+    cv2.fillConvexPoly(image, arm, 40)
+    quads = _outline_quads(image, ScreenConfig())
+    best = min(float(np.abs(np.roll(q, k, axis=0) - body).max()) for q in quads for k in range(4))
+    assert best < 2.0, quads
+    # the dark region's hull, as a candidate, takes the arm in
+    dark = (image < 70).astype(np.uint8)
+    contours, _ = cv2.findContours(dark, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_SIMPLE)
+    hull = cv2.convexHull(max(contours, key=cv2.contourArea)).reshape(-1, 2)
+    assert hull[:, 0].max() > 600
 
 def test_rectified_screen_matches_the_panel(light_photo: Photo) -> None:
     undistorted = Undistorter(light_photo.calibration).undistort(light_photo.raw)

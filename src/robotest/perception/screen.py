@@ -10,6 +10,7 @@ come from the arm, a notch or rounded corners), and the corners are the side lin
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
@@ -210,6 +211,144 @@ def _dark_bodies(blurred: GreyImage, config: ScreenConfig) -> list[_Candidate]:
         if config.min_area_fraction * image_area <= quad_area <= config.max_area_fraction * image_area:
             found.append(_Candidate(quad, float(min(1.0, area / quad_area))))
     return found
+
+
+@dataclass(frozen=True, slots=True)
+class _Run:
+    """A straight stretch of a region's outline (collinear pieces merged)."""
+
+    point: NDArray[np.float64]
+    direction: NDArray[np.float64]  # unit
+    length: float  # px of outline along it
+
+
+_MAX_RUNS = 12  # longest runs per region tried as sides: C(12, 4) = 495 combinations
+
+
+def _outline_quads(value_small: GreyImage, config: ScreenConfig) -> list[Quad]:
+    """Device bodies told by the straight runs of their outlines. The arm lying across a body is as dark
+    as the housing, so the dark region's hull takes it in, but the body's four sides still run straight
+    along much of their length: per dark region, the near-rectangles closed by four of its longest
+    runs that the region's outline follows along most of their perimeter."""
+    h, w = value_small.shape
+    image_area = float(h * w)
+    blurred = np.asarray(cv2.GaussianBlur(value_small, (5, 5), 0), dtype=np.uint8)
+    dark = cv2.morphologyEx((blurred < 70).astype(np.uint8), cv2.MORPH_OPEN, np.ones((3, 3), np.uint8))
+    contours, _ = cv2.findContours(dark, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
+    # a fifth of the smallest screen's side: shorter runs are the outline's corners and bumps
+    min_run = 0.2 * math.sqrt(config.min_area_fraction * image_area)
+    found: list[Quad] = []
+    for contour in contours:
+        if cv2.contourArea(contour) < config.min_area_fraction * image_area:
+            continue
+        runs = _straight_runs(np.asarray(contour, np.int32), (w, h), min_run)
+        outline = np.full((h, w), 255, np.uint8)
+        cv2.drawContours(outline, [contour], -1, 0, 1)
+        distance = np.asarray(cv2.distanceTransform(outline, cv2.DIST_L2, 3), dtype=np.float32)
+        found.extend(_closing_quads(runs, distance, image_area, config))
+    return found
+
+
+def _straight_runs(contour: NDArray[np.int32], size: tuple[int, int], min_length: float) -> list[_Run]:
+    """The outline's straight runs at least ``min_length`` long, off the photo's border (a region cut
+    by the border is straight there), pieces on one line merged, longest first."""
+    w, h = size
+    polygon = cv2.approxPolyDP(contour, 1.5, True).reshape(-1, 2).astype(np.float64)
+    pieces = []
+    for k in range(len(polygon)):
+        p, q = polygon[k], polygon[(k + 1) % len(polygon)]
+        length = float(np.linalg.norm(q - p))
+        on_border = all(min(x, y, w - 1 - x, h - 1 - y) <= 2 for x, y in (p, q))
+        if length >= min_length and not on_border:
+            pieces.append((p, q, length))
+    runs: list[_Run] = []
+    for p, q, length in sorted(pieces, key=lambda piece: -piece[2]):
+        direction = (q - p) / length
+        middle = (p + q) / 2
+        for i, run in enumerate(runs):
+            across = middle - run.point
+            if (
+                abs(_cross(direction, run.direction)) < math.sin(math.radians(3.0))
+                and abs(_cross(across, run.direction)) < 3.0
+            ):
+                runs[i] = replace(run, length=run.length + length)
+                break
+        else:
+            runs.append(_Run(middle, direction, length))
+    runs.sort(key=lambda run: -run.length)
+    return runs[:_MAX_RUNS]
+
+
+def _cross(a: NDArray[np.float64], b: NDArray[np.float64]) -> float:
+    return float(a[0] * b[1] - a[1] * b[0])
+
+
+def _closing_quads(
+    runs: list[_Run], distance: NDArray[np.float32], image_area: float, config: ScreenConfig, keep: int = 3
+) -> list[Quad]:
+    """The ``keep`` best near-rectangles with four of ``runs`` as sides: two pairs of nearly parallel
+    runs (perspective tilts a pair by a few degrees) across each other, the outline (``distance``: px
+    to it) within 2.5 px of at least 45 % of the perimeter and of 30 % of every side."""
+    h, w = distance.shape
+    scored: list[tuple[float, Quad]] = []
+    for combo in itertools.combinations(runs, 4):
+        for first, second in ((0, 1), (0, 2), (0, 3)):
+            others = [k for k in range(1, 4) if k != second]
+            a0, a1, b0, b1 = combo[first], combo[second], combo[others[0]], combo[others[1]]
+            if _angle_deg(a0, a1) > 20.0 or _angle_deg(b0, b1) > 20.0 or _angle_deg(a0, b0) < 55.0:
+                continue
+            corners = [
+                _run_crossing(a0, b0),
+                _run_crossing(b0, a1),
+                _run_crossing(a1, b1),
+                _run_crossing(b1, a0),
+            ]
+            if any(c is None for c in corners):
+                continue
+            quad = np.array(corners, dtype=np.float64)
+            if polygon_area(quad) < 0:
+                quad = quad[::-1].copy()
+            area = polygon_area(quad)
+            if not config.min_area_fraction * image_area <= area <= config.max_area_fraction * image_area:
+                continue
+            if not cv2.isContourConvex(quad.astype(np.float32).reshape(-1, 1, 2)):
+                continue
+            if float(np.abs(_interior_angles_deg(quad) - 90).max()) > 30:
+                continue
+            sides = [_perimeter_points(quad[k], quad[(k + 1) % 4]) for k in range(4)]
+            followed = []
+            for points in sides:
+                xi, yi = np.round(points[:, 0]).astype(int), np.round(points[:, 1]).astype(int)
+                inside = (xi >= 0) & (xi < w) & (yi >= 0) & (yi < h)
+                on = np.zeros(len(points), bool)
+                on[inside] = distance[yi[inside], xi[inside]] <= 2.5
+                followed.append(on)
+            total = float(np.concatenate(followed).mean())
+            if total >= 0.45 and min(float(on.mean()) for on in followed) >= 0.3:
+                scored.append((total, quad))
+    scored.sort(key=lambda tq: -tq[0])
+    kept: list[Quad] = []
+    for _, quad in scored:
+        if all(_quad_distance(quad, k) > 0.03 * math.sqrt(polygon_area(quad)) for k in kept):
+            kept.append(quad)
+        if len(kept) == keep:
+            break
+    return kept
+
+
+def _angle_deg(a: _Run, b: _Run) -> float:
+    """The angle between two runs' lines, 0..90."""
+    return math.degrees(math.acos(min(1.0, abs(float(a.direction @ b.direction)))))
+
+
+def _run_crossing(a: _Run, b: _Run) -> NDArray[np.float64] | None:
+    return _line_intersection(a.point, a.point + a.direction, b.point, b.point + b.direction)
+
+
+def _perimeter_points(p: NDArray[np.float64], q: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Points every 2 px along p->q."""
+    n = max(2, int(np.linalg.norm(q - p) / 2))
+    return np.asarray(p + (q - p) * np.linspace(0.0, 1.0, n, endpoint=False)[:, None], dtype=np.float64)
 
 
 def _quad_of_points(points: NDArray[np.int32]) -> Quad | None:
@@ -1374,6 +1513,12 @@ def detect_screen(
         return (0.6 * evidence + 0.4 * look) * texture, evidence * texture, quad
 
     fits = [f for _, cand in scored[: config.fit_candidates] if (f := judged(cand.quad / scale))]
+    for outline in _outline_quads(v_small, config):
+        body = outline / scale
+        fit = judged(body)
+        # the screen lies a bezel's width inside its body's outline, not anywhere the bezel search led
+        if fit is not None and _quad_distance(fit[2], body) <= 0.08 * math.sqrt(abs(polygon_area(body))):
+            fits.append(fit)
     fits = [f for f in fits if f[0] > 0]
     old_settled: Quad | None = None
     if not fits:
