@@ -1,6 +1,7 @@
 """The bezel model of screen recognition on drawn devices: the screen's edge is the inner edge of a
 uniform dark band before the body's outline; an invisible edge (a dark UI on a black bezel) is put
-where the other sides' bezel width says; unlit glass along a side is not screen; text orientation."""
+where the other sides' bezel width says; unlit glass along a side is not screen; text orientation
+and which way is up."""
 
 from __future__ import annotations
 
@@ -16,6 +17,7 @@ from robotest.perception.screen import (
     extend_to_body,
     fit_screen_in_body,
     text_line_mass,
+    top_heaviness,
 )
 
 DESK = (150, 160, 170)
@@ -133,6 +135,33 @@ def test_a_landscape_screen_keeps_its_text_horizontal() -> None:
     # the screen's top side runs along the text, which is vertical in this image
     assert abs(top[1]) > abs(top[0])
 
+
+
+def draw_sparse_panel() -> np.ndarray:
+    """An HMI-like page filled from the top: an app bar and three rows, blank below."""
+    image = np.full((320, 480, 3), 236, np.uint8)
+    cv2.rectangle(image, (0, 0), (479, 30), (180, 60, 40), -1)
+    cv2.rectangle(image, (40, 10), (120, 20), (255, 255, 255), -1)
+    for row in (50, 80, 110):
+        cv2.rectangle(image, (16, row), (16 + 40 + row, row + 8), (40, 40, 40), -1)
+        cv2.line(image, (0, row + 20), (479, row + 20), (200, 200, 200), 1)
+    return image
+
+
+def test_a_ui_filled_from_the_top_is_top_heavy() -> None:
+    panel = draw_sparse_panel()
+    assert top_heaviness(panel) > 0.5
+    assert top_heaviness(np.ascontiguousarray(panel[::-1, ::-1])) < -0.5
+
+
+def test_an_unsure_reading_is_tipped_by_where_the_ui_lies() -> None:
+    # the panel photographed upside down: an unsure text reading (0.5 both ways) leaves the layout
+    # to decide, and the rotation that puts the app bar at the top wins
+    image = np.full((480, 640, 3), DESK, np.uint8)
+    image[80:400, 80:560] = draw_sparse_panel()[::-1, ::-1]
+    quad = corners(80, 80, 480, 320)
+    oriented = choose_orientation(image, quad, ScreenConfig(), up_scorer=lambda _: 0.5)
+    assert np.abs(oriented[0] - [560, 400]).max() < 1.0  # the screen's top-left is the photo's bottom-right
 
 def draw_dark_device_with_a_faint_screen_edge() -> np.ndarray:
     """A dark UI (dim text on near-black) whose edge fades softly into the black bezel: the fall

@@ -1210,6 +1210,16 @@ def alignment_score(rectified: BgrImage) -> float:
     return (right_margin - left_margin) / max(1.0, right_margin + left_margin)
 
 
+
+def top_heaviness(rectified: BgrImage) -> float:
+    """Evidence that the image is upright rather than upside down: a UI fills from the top (status and
+    app bars, the first rows of a list, a dialog's title) and leaves its blank space at the bottom.
+    The share of edge mass in the top half minus that in the bottom half, -1..1."""
+    grey = cv2.cvtColor(cv2.resize(rectified, (240, 240), interpolation=cv2.INTER_AREA), cv2.COLOR_BGR2GRAY)
+    rows = (cv2.Canny(grey, 40, 120) > 0)[4:-4, 4:-4].sum(axis=1)
+    top, bottom = float(rows[: len(rows) // 2].sum()), float(rows[len(rows) // 2 :].sum())
+    return (top - bottom) / max(top + bottom, 1.0)
+
 def _rotations(quad: Quad) -> list[Quad]:
     return [np.roll(quad, -k, axis=0) for k in range(4)]
 
@@ -1252,11 +1262,12 @@ def choose_orientation(
     for q in options:
         size = rectified_size_for(q, ScreenConfig(rectified_long_side=480))
         rects.append(warp(image, homography_for(q, size), size))
-    if up_scorer is not None:
-        scores = [up_scorer(r) for r in rects]
-        if max(scores) - min(scores) > 0.1:  # the scorer is sure; otherwise fall back to layout cues
-            return options[int(np.argmax(scores))]
-    return options[int(np.argmax([alignment_score(r) for r in rects]))]
+    if up_scorer is None:
+        return options[int(np.argmax([alignment_score(r) for r in rects]))]
+    # the reading of its text lines decides; where the UI's weight lies tips a reading the scorer is
+    # unsure of (small text, the arm over it): the two ways up differ by twice a rect's heaviness
+    votes = [up_scorer(r) + 0.25 * top_heaviness(r) for r in rects]
+    return options[int(np.argmax(votes))]
 
 
 def warp(image: BgrImage, homography: NDArray[np.float64], size: tuple[int, int]) -> BgrImage:
