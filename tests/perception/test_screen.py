@@ -71,10 +71,15 @@ def test_finds_a_dark_screen_with_the_arm_across_its_body(seed: int) -> None:
     assert errors.max() < 2.0, errors
 
 
-def test_outline_quads_see_a_body_past_the_arm_lying_across_it() -> None:
+@pytest.mark.parametrize("lit_inside", [False, True])
+def test_outline_quads_see_a_body_past_the_arm_lying_across_it(lit_inside: bool) -> None:
     image = np.full((360, 640), 150, np.uint8)
     body = np.array([[250.0, 80.0], [400.0, 110.0], [360.0, 310.0], [210.0, 280.0]])
     cv2.fillConvexPoly(image, np.round(body).astype(np.int32), 30)
+    if lit_inside:  # a light screen in a bezel 3 px wide at this scale: a thin dark ring
+        centre = body.mean(axis=0)
+        screen = centre + (body - centre) * (1 - 2 * 3.0 / 150)
+        cv2.fillConvexPoly(image, np.round(screen).astype(np.int32), 230)
     arm = np.array([[380, 180], [420, 200], [640, 20], [640, 0], [600, 0]], np.int32)
     cv2.fillConvexPoly(image, arm, 40)
     quads = _outline_quads(image, ScreenConfig())

@@ -233,8 +233,11 @@ def _outline_quads(value_small: GreyImage, config: ScreenConfig) -> list[Quad]:
     h, w = value_small.shape
     image_area = float(h * w)
     blurred = np.asarray(cv2.GaussianBlur(value_small, (5, 5), 0), dtype=np.uint8)
-    dark = cv2.morphologyEx((blurred < 70).astype(np.uint8), cv2.MORPH_OPEN, np.ones((3, 3), np.uint8))
-    contours, _ = cv2.findContours(dark, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
+    dark = (blurred < 70).astype(np.uint8)
+    # as thresholded, a thin bezel ring stays whole (around a light screen); opened, a body touching a
+    # dark slab comes apart from it
+    masks = [dark, cv2.morphologyEx(dark, cv2.MORPH_OPEN, np.ones((3, 3), np.uint8))]
+    contours = [c for m in masks for c in cv2.findContours(m, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)[0]]
     # a fifth of the smallest screen's side: shorter runs are the outline's corners and bumps
     min_run = 0.2 * math.sqrt(config.min_area_fraction * image_area)
     found: list[Quad] = []
@@ -245,8 +248,8 @@ def _outline_quads(value_small: GreyImage, config: ScreenConfig) -> list[Quad]:
         outline = np.full((h, w), 255, np.uint8)
         cv2.drawContours(outline, [contour], -1, 0, 1)
         distance = np.asarray(cv2.distanceTransform(outline, cv2.DIST_L2, 3), dtype=np.float32)
-        found.extend(_closing_quads(runs, distance, image_area, config))
-    return found
+        found.extend(_distinct(_closing_quads(runs, distance, image_area, config), 3))
+    return _distinct(found, len(found))
 
 
 def _straight_runs(contour: NDArray[np.int32], size: tuple[int, int], min_length: float) -> list[_Run]:
@@ -284,9 +287,9 @@ def _cross(a: NDArray[np.float64], b: NDArray[np.float64]) -> float:
 
 
 def _closing_quads(
-    runs: list[_Run], distance: NDArray[np.float32], image_area: float, config: ScreenConfig, keep: int = 3
+    runs: list[_Run], distance: NDArray[np.float32], image_area: float, config: ScreenConfig
 ) -> list[Quad]:
-    """The ``keep`` best near-rectangles with four of ``runs`` as sides: two pairs of nearly parallel
+    """The near-rectangles with four of ``runs`` as sides, best first: two pairs of nearly parallel
     runs (perspective tilts a pair by a few degrees) across each other, the outline (``distance``: px
     to it) within 2.5 px of at least 45 % of the perimeter and of 30 % of every side."""
     h, w = distance.shape
@@ -327,12 +330,17 @@ def _closing_quads(
             if total >= 0.45 and min(float(on.mean()) for on in followed) >= 0.3:
                 scored.append((total, quad))
     scored.sort(key=lambda tq: -tq[0])
+    return [quad for _, quad in scored]
+
+
+def _distinct(quads: list[Quad], keep: int) -> list[Quad]:
+    """The first ``keep`` of ``quads`` that differ from every earlier one by 3 % of their size."""
     kept: list[Quad] = []
-    for _, quad in scored:
-        if all(_quad_distance(quad, k) > 0.03 * math.sqrt(polygon_area(quad)) for k in kept):
-            kept.append(quad)
+    for quad in quads:
         if len(kept) == keep:
             break
+        if all(_quad_distance(quad, k) > 0.03 * math.sqrt(polygon_area(quad)) for k in kept):
+            kept.append(quad)
     return kept
 
 
@@ -1210,7 +1218,6 @@ def alignment_score(rectified: BgrImage) -> float:
     return (right_margin - left_margin) / max(1.0, right_margin + left_margin)
 
 
-
 def top_heaviness(rectified: BgrImage) -> float:
     """Evidence that the image is upright rather than upside down: a UI fills from the top (status and
     app bars, the first rows of a list, a dialog's title) and leaves its blank space at the bottom.
@@ -1219,6 +1226,7 @@ def top_heaviness(rectified: BgrImage) -> float:
     rows = (cv2.Canny(grey, 40, 120) > 0)[4:-4, 4:-4].sum(axis=1)
     top, bottom = float(rows[: len(rows) // 2].sum()), float(rows[len(rows) // 2 :].sum())
     return (top - bottom) / max(top + bottom, 1.0)
+
 
 def _rotations(quad: Quad) -> list[Quad]:
     return [np.roll(quad, -k, axis=0) for k in range(4)]
