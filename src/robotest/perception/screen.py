@@ -2,10 +2,12 @@
 the homography to a rectified screen image.
 
 Candidates come from three kinds of evidence on a downscaled copy (edge contours, bright regions of
-the HSV value channel, dense-edge regions) and are scored so desk decoys lose: a screen is emissive,
-framed by a darker uniform bezel, textured by its UI and rectangular. The winner's sides are then
-re-located at full resolution from gradient profiles across each side, and fitted robustly (outliers
-come from the arm, a notch or rounded corners), and the corners are the side lines' intersections.
+the HSV value channel, dense-edge regions), and dark bodies are also read from the straight runs of
+their outlines (the arm across a body merges with it). They are scored so desk decoys lose: a screen
+is emissive, framed by a darker uniform bezel, textured by its UI and rectangular. The winner's
+sides are then re-located at full resolution from gradient profiles across each side, and fitted
+robustly (outliers come from the arm, a notch or rounded corners), and the corners are the side
+lines' intersections.
 """
 
 from __future__ import annotations
@@ -295,9 +297,9 @@ def _closing_quads(
     h, w = distance.shape
     scored: list[tuple[float, Quad]] = []
     for combo in itertools.combinations(runs, 4):
-        for first, second in ((0, 1), (0, 2), (0, 3)):
-            others = [k for k in range(1, 4) if k != second]
-            a0, a1, b0, b1 = combo[first], combo[second], combo[others[0]], combo[others[1]]
+        for partner in (1, 2, 3):  # the run parallel to the first; the other two cross them
+            others = [k for k in (1, 2, 3) if k != partner]
+            a0, a1, b0, b1 = combo[0], combo[partner], combo[others[0]], combo[others[1]]
             if _angle_deg(a0, a1) > 20.0 or _angle_deg(b0, b1) > 20.0 or _angle_deg(a0, b0) < 55.0:
                 continue
             corners = [
