@@ -55,7 +55,6 @@ def test_detects_the_screen_with_subpixel_corners(theme: str, kwargs: dict[str, 
     assert errors.max() < 2.0, errors
 
 
-
 @pytest.mark.parametrize("seed", [5, 7])
 def test_finds_a_dark_screen_with_the_arm_across_its_body(seed: int) -> None:
     # the arm is as dark as the housing: the dark region's hull takes it in (these two poses failed
@@ -90,6 +89,7 @@ def test_outline_quads_see_a_body_past_the_arm_lying_across_it(lit_inside: bool)
     contours, _ = cv2.findContours(dark, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_SIMPLE)
     hull = cv2.convexHull(max(contours, key=cv2.contourArea)).reshape(-1, 2)
     assert hull[:, 0].max() > 600
+
 
 def test_rectified_screen_matches_the_panel(light_photo: Photo) -> None:
     undistorted = Undistorter(light_photo.calibration).undistort(light_photo.raw)

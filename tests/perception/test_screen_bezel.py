@@ -136,7 +136,6 @@ def test_a_landscape_screen_keeps_its_text_horizontal() -> None:
     assert abs(top[1]) > abs(top[0])
 
 
-
 def draw_sparse_panel() -> np.ndarray:
     """An HMI-like page filled from the top: an app bar and three rows, blank below."""
     image = np.full((320, 480, 3), 236, np.uint8)
@@ -162,6 +161,7 @@ def test_an_unsure_reading_is_tipped_by_where_the_ui_lies() -> None:
     quad = corners(80, 80, 480, 320)
     oriented = choose_orientation(image, quad, ScreenConfig(), up_scorer=lambda _: 0.5)
     assert np.abs(oriented[0] - [560, 400]).max() < 1.0  # the screen's top-left is the photo's bottom-right
+
 
 def draw_dark_device_with_a_faint_screen_edge() -> np.ndarray:
     """A dark UI (dim text on near-black) whose edge fades softly into the black bezel: the fall
