@@ -26,7 +26,10 @@ How the truth is turned into what a camera can see (simulator truth, evaluation 
   and it is legible: its ink (ascender to descender) is at least LEGIBLE_INK_PX tall in the
   undistorted photo. Recall over all drawn words and over every truth word are reported beside it.
 
-    python bench/perception_accuracy.py [--photos 200] [--pairs 60] [--seed 0]
+    python bench/perception_accuracy.py [--photos 200] [--pairs 60] [--seed 0] [--screen-only]
+
+``detection_failures.photos`` lists every failed photo (device, theme, arm over the screen, kind of
+failure, worst corner); ``--screen-only`` runs the detection part alone.
 """
 
 from __future__ import annotations
@@ -49,6 +52,7 @@ from robotest.perception.calibration import CameraCalibration, Undistorter, cali
 from robotest.perception.compare import compare_screens
 from robotest.perception.ocr import RapidOcrBackend, TextReader, ocr_up_scorer
 from robotest.perception.screen import ScreenTracker, detect_screen, rectify
+from robotest.perception.types import ScreenDetection
 from robotest.perception.widgets import WidgetExtractor
 from robotest.sim import render
 from robotest.sim.apps import AppState
@@ -337,15 +341,14 @@ def words_of(text: str) -> list[str]:
     return [t.lower() for t in _WORD.findall(text)]
 
 
-def evaluate_photos(count: int, seed: int, backend: RapidOcrBackend) -> dict[str, object]:
+def evaluate_photos(
+    count: int, seed: int, backend: RapidOcrBackend, screen_only: bool = False
+) -> dict[str, object]:
+    """Screen detection, widgets and OCR on ``count`` photos; ``screen_only``: detection alone."""
     rng = np.random.default_rng(seed)
     up = ocr_up_scorer(backend)
     reader = TextReader(backend=backend)
     errors: list[float] = []
-    failures = 0
-    not_found = 0
-    orientation_errors = 0
-    wrong_quad = 0
     matched = matched_views = n_pred = n_truth = n_truth_ok = 0
     cm_pred = cm_truth = 0
     words = {"legible": [0, 0, 0], "seen": [0, 0, 0]}  # found, total, total on found screens
@@ -353,6 +356,7 @@ def evaluate_photos(count: int, seed: int, backend: RapidOcrBackend) -> dict[str
     detect_ms: list[float] = []
     per_device: dict[str, list[float]] = {}
     by_height: dict[tuple[float, float], tuple[int, int]] = {}  # found screens: (hits, words) per band
+    failed: list[dict[str, object]] = []
     for index in range(count):
         sample = make_sample(index, seed, rng)
         undistorted = Undistorter(sample.calibration).undistort(sample.photo)
@@ -360,6 +364,24 @@ def evaluate_photos(count: int, seed: int, backend: RapidOcrBackend) -> dict[str
         detection = detect_screen(undistorted, up_scorer=up)
         detect_ms.append((time.perf_counter() - t) * 1000)
         truth_visible = visible_corners(sample.truth, sample.device)
+        kind, worst = _judged(detection, truth_visible)
+        if kind != "ok":
+            failed.append(
+                {
+                    "photo": index,
+                    "device": sample.device,
+                    "theme": sample.theme,
+                    "arm_over_screen": bool(sample.occluded),
+                    "failure": kind,
+                    "worst_corner_px": worst,
+                }
+            )
+        if screen_only:
+            if kind == "ok":
+                err = np.linalg.norm(np.asarray(detection.corners_px) - truth_visible, axis=1)
+                errors.extend(float(e) for e in err)
+                per_device.setdefault(sample.device, []).extend(float(e) for e in err)
+            continue
         items = truth_items(sample)
         seen = [it for it in items if it.seen]
         n_truth += len(seen)
@@ -371,24 +393,9 @@ def evaluate_photos(count: int, seed: int, backend: RapidOcrBackend) -> dict[str
             words[key][1] += len(ws)
         all_words = [w for it in items for w in words_of(it.text)]
         words_total_all += len(all_words)
-        if not detection.found:
-            failures += 1
-            not_found += 1
+        if kind != "ok":
             continue
-        corners = np.asarray(detection.corners_px)
-        err = np.linalg.norm(corners - truth_visible, axis=1)
-        # a failure is either the wrong quadrilateral or the right one with the wrong side up
-        best_err = min(
-            (np.linalg.norm(np.roll(corners, k, 0) - truth_visible, axis=1) for k in range(4)),
-            key=lambda e: float(e.mean()),
-        )
-        if float(err.max()) > FAILURE_PX:
-            failures += 1
-            if float(best_err.max()) <= FAILURE_PX:
-                orientation_errors += 1
-            else:
-                wrong_quad += 1
-            continue
+        err = np.linalg.norm(np.asarray(detection.corners_px) - truth_visible, axis=1)
         errors.extend(float(e) for e in err)
         per_device.setdefault(sample.device, []).extend(float(e) for e in err)
         n_truth_ok += len(seen)
@@ -415,7 +422,10 @@ def evaluate_photos(count: int, seed: int, backend: RapidOcrBackend) -> dict[str
     def ratio(a: int, b: int) -> float | None:
         return a / b if b else None
 
-    return {
+    def failing(kind: str) -> int:
+        return sum(f["failure"] == kind for f in failed)
+
+    screen: dict[str, object] = {
         "photos": count,
         "corner_error_px": {
             "mean": float(np.mean(errors)) if errors else None,
@@ -426,13 +436,19 @@ def evaluate_photos(count: int, seed: int, backend: RapidOcrBackend) -> dict[str
             "successful detections only",
         },
         "detection_failures": {
-            "count": failures,
-            "rate": failures / count,
-            "not_found": not_found,
-            "wrong_quadrilateral": wrong_quad,
-            "right_quadrilateral_wrong_side_up": orientation_errors,
+            "count": len(failed),
+            "rate": len(failed) / count,
+            "not_found": failing("not_found"),
+            "wrong_quadrilateral": failing("wrong_quadrilateral"),
+            "right_quadrilateral_wrong_side_up": failing("wrong_side_up"),
             "definition": f"not found, or worst corner > {FAILURE_PX:g} px",
+            "photos": failed,
         },
+        "detect_ms_median": float(np.median(detect_ms)),
+    }
+    if screen_only:
+        return screen
+    return screen | {
         "widgets": {
             "precision": ratio(matched, n_pred),
             "recall": ratio(matched, n_truth),
@@ -475,8 +491,22 @@ def evaluate_photos(count: int, seed: int, backend: RapidOcrBackend) -> dict[str
                 f"{lo:g}-{hi:g}": total for (lo, hi), (_, total) in sorted(by_height.items())
             },
         },
-        "detect_ms_median": float(np.median(detect_ms)),
     }
+
+
+def _judged(detection: ScreenDetection, truth: np.ndarray) -> tuple[str, float | None]:
+    """ok, not_found, wrong_quadrilateral or wrong_side_up (the right quadrilateral, turned), and the
+    worst corner's error in px (under the best turn for a wrong side up; None if not found)."""
+    if not detection.found:
+        return "not_found", None
+    corners = np.asarray(detection.corners_px)
+    worst = float(np.linalg.norm(corners - truth, axis=1).max())
+    if worst <= FAILURE_PX:
+        return "ok", worst
+    turned = min(
+        float(np.linalg.norm(np.roll(corners, k, 0) - truth, axis=1).max()) for k in range(1, 4)
+    )
+    return ("wrong_side_up", turned) if turned <= FAILURE_PX else ("wrong_quadrilateral", worst)
 
 
 PAIR_KINDS = ("same", "one_word", "dialog", "other_screen")
@@ -617,9 +647,27 @@ def main() -> None:
     parser.add_argument("--pairs", type=int, default=60)
     parser.add_argument("--calibrations", type=int, default=5)
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument(
+        "--screen-only",
+        action="store_true",
+        help="screen detection alone (no widgets, OCR, pairs or calibration): a quicker loop when "
+        "working on screen recognition",
+    )
     args = parser.parse_args()
     backend = RapidOcrBackend()
     start = time.perf_counter()
+    if args.screen_only:
+        screen = evaluate_photos(args.photos, args.seed, backend, screen_only=True)
+        emit(
+            {
+                "benchmark": "perception_accuracy",
+                "resolution": [1280, 720],
+                "screen": screen,
+                "targets": {"corner_mean_px": 1.5, "corner_p95_px": 3.0, "failure_rate": 0.01},
+                "seconds": time.perf_counter() - start,
+            }
+        )
+        return
     photos = evaluate_photos(args.photos, args.seed, backend)
     pairs = evaluate_pairs(args.pairs, args.seed, backend)
     calibration = evaluate_calibration(args.calibrations, args.seed)
