@@ -365,7 +365,11 @@ def evaluate_photos(
         detect_ms.append((time.perf_counter() - t) * 1000)
         truth_visible = visible_corners(sample.truth, sample.device)
         kind, worst = _judged(detection, truth_visible)
-        if kind != "ok":
+        if kind == "ok":
+            err = np.linalg.norm(np.asarray(detection.corners_px) - truth_visible, axis=1)
+            errors.extend(float(e) for e in err)
+            per_device.setdefault(sample.device, []).extend(float(e) for e in err)
+        else:
             failed.append(
                 {
                     "photo": index,
@@ -377,10 +381,6 @@ def evaluate_photos(
                 }
             )
         if screen_only:
-            if kind == "ok":
-                err = np.linalg.norm(np.asarray(detection.corners_px) - truth_visible, axis=1)
-                errors.extend(float(e) for e in err)
-                per_device.setdefault(sample.device, []).extend(float(e) for e in err)
             continue
         items = truth_items(sample)
         seen = [it for it in items if it.seen]
@@ -395,9 +395,6 @@ def evaluate_photos(
         words_total_all += len(all_words)
         if kind != "ok":
             continue
-        err = np.linalg.norm(np.asarray(detection.corners_px) - truth_visible, axis=1)
-        errors.extend(float(e) for e in err)
-        per_device.setdefault(sample.device, []).extend(float(e) for e in err)
         n_truth_ok += len(seen)
         for key, ws in word_sets.items():
             words[key][2] += len(ws)
