@@ -137,12 +137,14 @@ def test_a_landscape_screen_keeps_its_text_horizontal() -> None:
 
 
 def draw_sparse_panel() -> np.ndarray:
-    """An HMI-like page filled from the top: an app bar and three rows, blank below."""
+    """An HMI-like page filled from the top: an app bar and three rows, blank below. The rows' labels
+    end at a common right margin (values, or a right-to-left UI), which the left-margin cue
+    (``alignment_score``) reads as upside down."""
     image = np.full((320, 480, 3), 236, np.uint8)
     cv2.rectangle(image, (0, 0), (479, 30), (180, 60, 40), -1)
-    cv2.rectangle(image, (40, 10), (120, 20), (255, 255, 255), -1)
+    cv2.rectangle(image, (360, 10), (440, 20), (255, 255, 255), -1)
     for row in (50, 80, 110):
-        cv2.rectangle(image, (16, row), (16 + 40 + row, row + 8), (40, 40, 40), -1)
+        cv2.rectangle(image, (464 - 40 - row, row), (464, row + 8), (40, 40, 40), -1)
         cv2.line(image, (0, row + 20), (479, row + 20), (200, 200, 200), 1)
     return image
 
@@ -155,12 +157,14 @@ def test_a_ui_filled_from_the_top_is_top_heavy() -> None:
 
 def test_an_unsure_reading_is_tipped_by_where_the_ui_lies() -> None:
     # the panel photographed upside down: an unsure text reading (0.5 both ways) leaves the layout
-    # to decide, and the rotation that puts the app bar at the top wins
+    # to decide, and the rotation that puts the app bar at the top wins (left margins alone lose)
     image = np.full((480, 640, 3), DESK, np.uint8)
     image[80:400, 80:560] = draw_sparse_panel()[::-1, ::-1]
     quad = corners(80, 80, 480, 320)
     oriented = choose_orientation(image, quad, ScreenConfig(), up_scorer=lambda _: 0.5)
     assert np.abs(oriented[0] - [560, 400]).max() < 1.0  # the screen's top-left is the photo's bottom-right
+    by_margins = choose_orientation(image, quad, ScreenConfig())  # no scorer: left margins decide
+    assert np.abs(by_margins[0] - [80, 80]).max() < 1.0
 
 
 def draw_dark_device_with_a_faint_screen_edge() -> np.ndarray:

@@ -242,7 +242,7 @@ def _outline_quads(value_small: GreyImage, config: ScreenConfig) -> list[Quad]:
     contours = [c for m in masks for c in cv2.findContours(m, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)[0]]
     # a fifth of the smallest screen's side: shorter runs are the outline's corners and bumps
     min_run = 0.2 * math.sqrt(config.min_area_fraction * image_area)
-    found: list[Quad] = []
+    found: list[_Candidate] = []
     for contour in contours:
         if cv2.contourArea(contour) < config.min_area_fraction * image_area:
             continue
@@ -250,8 +250,9 @@ def _outline_quads(value_small: GreyImage, config: ScreenConfig) -> list[Quad]:
         outline = np.full((h, w), 255, np.uint8)
         cv2.drawContours(outline, [contour], -1, 0, 1)
         distance = np.asarray(cv2.distanceTransform(outline, cv2.DIST_L2, 3), dtype=np.float32)
-        found.extend(_distinct(_closing_quads(runs, distance, image_area, config), 3))
-    return _distinct(found, len(found))
+        closing = [_Candidate(quad, 1.0) for quad in _closing_quads(runs, distance, image_area, config)]
+        found.extend(_dedupe(closing)[:3])
+    return [c.quad for c in _dedupe(found)]
 
 
 def _straight_runs(contour: NDArray[np.int32], size: tuple[int, int], min_length: float) -> list[_Run]:
@@ -333,17 +334,6 @@ def _closing_quads(
                 scored.append((total, quad))
     scored.sort(key=lambda tq: -tq[0])
     return [quad for _, quad in scored]
-
-
-def _distinct(quads: list[Quad], keep: int) -> list[Quad]:
-    """The first ``keep`` of ``quads`` that differ from every earlier one by 3 % of their size."""
-    kept: list[Quad] = []
-    for quad in quads:
-        if len(kept) == keep:
-            break
-        if all(_quad_distance(quad, k) > 0.03 * math.sqrt(polygon_area(quad)) for k in kept):
-            kept.append(quad)
-    return kept
 
 
 def _angle_deg(a: _Run, b: _Run) -> float:
