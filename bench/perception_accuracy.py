@@ -13,13 +13,18 @@ chessboard calibration gets to them); the photo itself is only ever seen as pixe
 How the truth is turned into what a camera can see (simulator truth, evaluation only):
 
 - Widgets: the simulator reports view boxes, which include padding nothing draws (a label's view
-  spans its row, a tab's cell is the colour of its neighbours). The truth box of a widget is the
-  bounding box of its pixels in the emitted panel image that differ from the colour just around its
-  view box; a widget with no such pixel, or with half of it under the arm (the arm is drawn into a
-  mask by the simulator's own painter), is left out. Predictions and truths are matched one to one,
-  greedily by descending IoU >= 0.5: precision = matches / predictions, recall = matches / truths
-  (the truths of failed detections count as missed). The same matching against the raw view boxes
-  and a looser containment rule are reported as diagnostics.
+  spans its row, a tab's cell is the colour of its neighbours, a title's box reaches over its bar's
+  edge). The truth box of a widget is the bounding box of what of it stands out in the emitted panel
+  image as the camera samples it (see drawn_box): its fill where that differs from the colour around
+  it on every side, else its ink; averaged over the panel pixels one photo pixel spans (a list's
+  faint divider fades), without the pixels of a cutout, a rounded corner, the housing or a smaller
+  widget drawn over it. Boxes are fractions of the screen's visible area, the part a detection
+  rectifies (the framed HMI's housing covers 64 px). A widget with nothing that stands out, or with
+  half of it under the arm (the arm is drawn into a mask by the simulator's own painter), is left
+  out. Predictions and truths are matched one to one, greedily by descending IoU >= 0.5: precision
+  = matches / predictions, recall = matches / truths (the truths of failed detections count as
+  missed). Recall by truth kind, the same matching against the raw view boxes and a looser
+  containment rule are reported as diagnostics.
 - OCR words: a truth text counts only where the renderer actually inks it (the view is drawn again
   with its text drawing recorded) and that ink stands out from the pixels around it in the emitted
   image (not covered by a bar drawn over it, not in a cutout), less than half of it under the arm,
@@ -170,6 +175,7 @@ def make_sample(index: int, seed: int, rng: np.random.Generator) -> Sample:
 class TruthItem:
     """One truth widget as the camera can see it."""
 
+    kind: str  # the simulator's widget kind (evaluation only: recall by kind)
     text: str
     box: ScreenBox  # what of it can be seen (see drawn_box)
     view: ScreenBox  # the simulator's view box (includes invisible padding)
@@ -237,46 +243,125 @@ def ink_shown(panel: np.ndarray, ink: np.ndarray) -> bool:
     return bool(abs(float(np.median(grey[ink])) - float(np.median(grey[ring]))) >= 25.0)
 
 
-def drawn_box(panel: np.ndarray, box: tuple[int, int, int, int]) -> tuple[int, int, int, int] | None:
-    """The part of a widget's view box a camera can see: the bounding box of its pixels that differ
-    from the colour around the box (a label's ink, a button's fill, a tab's icon and label among
-    tabs of one colour); None if nothing in it stands out."""
+def camera_blur_px(truth: StationTruth) -> int:
+    """How many panel pixels one photo pixel spans (rounded, at least 1): the camera averages the
+    panel over squares of about this side, so a detail finer and fainter than that is not seen."""
+    w, h = truth.panel_frame.geometry.resolution_px
+    corners = _to_photo(truth, np.array([[0.0, 0.0], [w, 0.0], [w, h], [0.0, h]]))
+    x, y = corners[:, 0], corners[:, 1]
+    photo_area = 0.5 * abs(float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1))))
+    return max(1, round(float(np.sqrt(w * h / photo_area)))) if photo_area > 0 else 1
+
+
+def drawn_box(
+    panel: np.ndarray,
+    shown: np.ndarray,
+    box: tuple[int, int, int, int],
+    blur_px: int,
+    others: list[tuple[int, int, int, int]],
+) -> tuple[int, int, int, int] | None:
+    """The part of a widget's view box a camera can see, in panel px; None if nothing stands out.
+
+    ``shown`` is where the panel emits (no cutout, rounded corner or housing); ``others`` are the
+    boxes of smaller widgets drawn over this one (see _drawn_over), not its pixels. The box
+    is averaged over ``blur_px`` squares as one photo pixel averages it, so a faint hairline (a
+    list's divider) fades. The widget's own colour is the box's median. Where it differs from the
+    colour outside the box on every side (a button's fill), the widget is whatever differs from what
+    lies outside; otherwise its colour continues past its box (a title in its bar, a tab among tabs,
+    a row on the page) and the widget is what differs from its own colour: its ink, an outline, less
+    the bands along the box's edges that differ nearly all across (see _peeled)."""
     h, w = panel.shape[:2]
     x0, y0, x1, y1 = max(0, box[0]), max(0, box[1]), min(w, box[2]), min(h, box[3])
     if x1 - x0 < 1 or y1 - y0 < 1:
         return None
-    ring = np.zeros((h, w), bool)
-    ring[max(0, y0 - 3) : y1 + 3, max(0, x0 - 3) : x1 + 3] = True
-    ring[y0:y1, x0:x1] = False
-    inside = panel[y0:y1, x0:x1].astype(np.int16)
-    if ring.any():
-        around = np.median(panel[ring].astype(np.int16), axis=0)
-    else:  # the box is the whole screen
-        around = np.median(inside.reshape(-1, 3), axis=0)
-    differs = np.abs(inside - around).max(axis=2) > 30
-    rows, cols = np.nonzero(differs)
+    inside = panel[y0:y1, x0:x1]
+    inside_shown = shown[y0:y1, x0:x1].copy()
+    for ox0, oy0, ox1, oy1 in others:
+        inside_shown[max(0, oy0 - y0) : max(0, oy1 - y0), max(0, ox0 - x0) : max(0, ox1 - x0)] = False
+    if blur_px > 1:  # within the box only: the edge of a bar around it must not bleed in
+        k = (blur_px, blur_px)
+        inside = cv2.blur(inside, k, borderType=cv2.BORDER_REPLICATE)
+        inside_shown = cv2.blur(inside_shown.astype(np.float32), k, borderType=cv2.BORDER_REPLICATE) >= 0.999
+    if not inside_shown.any():
+        return None
+    inside = inside.astype(np.int16)
+    own = np.median(inside[inside_shown], axis=0)
+    outside = []
+    for strip, strip_shown in (
+        (panel[max(0, y0 - 3) : y0, x0:x1], shown[max(0, y0 - 3) : y0, x0:x1]),
+        (panel[y1 : y1 + 3, x0:x1], shown[y1 : y1 + 3, x0:x1]),
+        (panel[y0:y1, max(0, x0 - 3) : x0], shown[y0:y1, max(0, x0 - 3) : x0]),
+        (panel[y0:y1, x1 : x1 + 3], shown[y0:y1, x1 : x1 + 3]),
+    ):
+        if strip_shown.any():
+            outside.append(np.median(strip[strip_shown].astype(np.int16), axis=0))
+    filled = bool(outside) and all(np.abs(own - c).max() > 30 for c in outside)
+    if filled:
+        differs = np.all([np.abs(inside - c).max(axis=2) > 30 for c in outside], axis=0)
+    else:
+        differs = _peeled(np.abs(inside - own).max(axis=2) > 30, inside_shown)
+    rows, cols = np.nonzero(differs & inside_shown)
     if len(rows) == 0:
         return None
     return x0 + int(cols.min()), y0 + int(rows.min()), x0 + int(cols.max()) + 1, y0 + int(rows.max()) + 1
 
 
+def _peeled(differs: np.ndarray, shown: np.ndarray) -> np.ndarray:
+    """``differs`` without the bands along the box's edges that differ nearly all across: there the
+    view box reaches over its bar's edge into the next region (a title's box into the status bar), or
+    runs along a row's divider, neither of which is the widget's ink."""
+    differs = differs.copy()
+    for _ in range(2):  # the box's transpose: columns as rows
+        for rows in (range(differs.shape[0]), range(differs.shape[0] - 1, -1, -1)):
+            for r in rows:
+                if not shown[r].any() or differs[r][shown[r]].mean() < 0.9:
+                    break
+                differs[r] = False
+        differs, shown = differs.T, shown.T
+    return differs
+
+
+def _drawn_over(other: tuple[int, int, int, int], box: tuple[int, int, int, int]) -> bool:
+    """``other`` is a smaller widget overlapping ``box``: its pixels there are its own (an icon in a
+    title's bar, a navigation button over a tab's cell), not the larger widget's."""
+    ix = min(other[2], box[2]) - max(other[0], box[0])
+    iy = min(other[3], box[3]) - max(other[1], box[1])
+    smaller = (other[2] - other[0]) * (other[3] - other[1]) < (box[2] - box[0]) * (box[3] - box[1])
+    return ix > 0 and iy > 0 and smaller
+
+
 def truth_items(sample: Sample) -> list[TruthItem]:
-    """The truth widgets the simulator reports visible (not entirely under a cutout or a rounded
-    corner), with how much of each the arm covers and how tall its text's ink is in the photo."""
+    """The truth widgets the simulator reports visible (not entirely under a cutout, a rounded corner
+    or the housing), in the coordinates of the screen's visible area, with how much of each the arm
+    covers and how tall its text's ink is in the photo."""
     truth = sample.truth
     w, h = truth.panel_frame.geometry.resolution_px
+    left, top, right, bottom = _frame_overlap(sample.device)
+    shown = load_profile(sample.device).emitting_mask()
+    blur_px = camera_blur_px(truth)
     mh, mw = sample.arm_mask.shape
+
+    def on_screen(x0: float, y0: float, x1: float, y1: float) -> ScreenBox:
+        vw, vh = w - left - right, h - top - bottom
+        return ScreenBox(
+            max(0.0, (x0 - left) / vw),
+            max(0.0, (y0 - top) / vh),
+            min(1.0, (x1 - left) / vw),
+            min(1.0, (y1 - top) / vh),
+        )
+
     out = []
+    views = [tw.box_px for tw in truth.panel.widgets]
     for tw in truth.panel.widgets:
         if not tw.visible:
             continue
-        drawn = drawn_box(sample.panel_image, tw.box_px)
+        others = [v for v in views if _drawn_over(v, tw.box_px)]
+        drawn = drawn_box(sample.panel_image, shown, tw.box_px, blur_px, others)
         if drawn is None:
             continue  # nothing of it stands out: no camera can see it
         x0, y0, x1, y1 = drawn
-        box = ScreenBox(max(0.0, x0 / w), max(0.0, y0 / h), min(1.0, x1 / w), min(1.0, y1 / h))
-        vx0, vy0, vx1, vy1 = tw.box_px
-        view = ScreenBox(max(0.0, vx0 / w), max(0.0, vy0 / h), min(1.0, vx1 / w), min(1.0, vy1 / h))
+        box = on_screen(x0, y0, x1, y1)
+        view = on_screen(*tw.box_px)
         if box.area <= 0:
             continue
         gx, gy = np.meshgrid(np.linspace(x0 + 0.5, x1 - 0.5, 12), np.linspace(y0 + 0.5, y1 - 0.5, 6))
@@ -297,7 +382,7 @@ def truth_items(sample: Sample) -> list[TruthItem]:
                 xi = np.clip(np.round(ink_pts[:, 0]).astype(int), 0, mw - 1)
                 yi = np.clip(np.round(ink_pts[:, 1]).astype(int), 0, mh - 1)
                 text_seen = float(sample.arm_mask[yi, xi].mean()) < HIDDEN_FRACTION
-        out.append(TruthItem(tw.text, box, view, covered, ink_height, text_seen))
+        out.append(TruthItem(tw.kind, tw.text, box, view, covered, ink_height, text_seen))
     return out
 
 
@@ -309,17 +394,18 @@ def _height_band(ink_px: float) -> tuple[float, float]:
     return _HEIGHT_BANDS[i], _HEIGHT_BANDS[min(i + 1, len(_HEIGHT_BANDS) - 1)]
 
 
-def one_to_one_matches(predicted: list[ScreenBox], truth: list[ScreenBox], threshold: float) -> int:
-    """Pairs matched greedily by descending IoU, each prediction and each truth used at most once."""
+def one_to_one_matches(predicted: list[ScreenBox], truth: list[ScreenBox], threshold: float) -> list[int]:
+    """The truths matched by pairing greedily by descending IoU, each prediction and each truth used
+    at most once."""
     if not predicted or not truth:
-        return 0
+        return []
     iou = np.array([[p.iou(t) for t in truth] for p in predicted])
-    matches = 0
+    matched: list[int] = []
     while True:
         i, j = np.unravel_index(int(np.argmax(iou)), iou.shape)
         if iou[i, j] < threshold:
-            return matches
-        matches += 1
+            return matched
+        matched.append(int(j))
         iou[i, :] = -1.0
         iou[:, j] = -1.0
 
@@ -351,6 +437,7 @@ def evaluate_photos(
     errors: list[float] = []
     matched = matched_views = n_pred = n_truth = n_truth_ok = 0
     cm_pred = cm_truth = 0
+    by_kind: dict[str, list[int]] = {}  # truth kind: [matched, seen] on found screens
     words = {"legible": [0, 0, 0], "seen": [0, 0, 0]}  # found, total, total on found screens
     words_found_all = words_total_all = 0
     detect_ms: list[float] = []
@@ -401,8 +488,13 @@ def evaluate_photos(
         extraction = WidgetExtractor(reader).extract(rectify(undistorted, detection))
         predicted = [p.box for p in extraction.widgets]
         n_pred += len(predicted)
-        matched += one_to_one_matches(predicted, [it.box for it in seen], 0.5)
-        matched_views += one_to_one_matches(predicted, [it.view for it in seen], 0.5)
+        matched_truths = one_to_one_matches(predicted, [it.box for it in seen], 0.5)
+        matched += len(matched_truths)
+        for j, it in enumerate(seen):
+            of_kind = by_kind.setdefault(it.kind, [0, 0])
+            of_kind[0] += j in matched_truths
+            of_kind[1] += 1
+        matched_views += len(one_to_one_matches(predicted, [it.view for it in seen], 0.5))
         cm_pred += sum(any(content_match(p, it.view) for it in seen) for p in predicted)
         cm_truth += sum(any(content_match(p, it.view) for p in predicted) for it in seen)
         read = {w for line in extraction.lines for w in words_of(line.text)}
@@ -450,12 +542,17 @@ def evaluate_photos(
             "precision": ratio(matched, n_pred),
             "recall": ratio(matched, n_truth),
             "recall_on_found_screens": ratio(matched, n_truth_ok),
+            "recall_on_found_screens_by_kind": {
+                kind: {"recall": ratio(hit, total), "truths": total}
+                for kind, (hit, total) in sorted(by_kind.items())
+            },
             "iou": 0.5,
             "definition": "one-to-one greedy matching by IoU >= 0.5 between predicted widgets and the "
-            "truth widgets a camera can see: the truth box is the bounding box of the widget's pixels "
-            "that stand out from the colour around its view box in the emitted image (widgets with "
-            f"none are left out), and widgets with >= {HIDDEN_FRACTION:.0%} of their view under the arm "
-            "are left out; recall counts the truth widgets of failed detections as missed",
+            "truth widgets a camera can see: the truth box is the bounding box of what of the widget "
+            "stands out in the emitted image averaged over the panel pixels one photo pixel spans (its "
+            "fill where that differs from all around it, else its ink), in the screen's visible area "
+            f"(widgets with none are left out), and widgets with >= {HIDDEN_FRACTION:.0%} of their view "
+            "under the arm are left out; recall counts the truth widgets of failed detections as missed",
             "against_view_boxes": {
                 "precision": ratio(matched_views, n_pred),
                 "recall": ratio(matched_views, n_truth),

@@ -1,0 +1,62 @@
+"""The accuracy bench's widget truth: what of a widget a camera can see (bench/perception_accuracy)."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).parents[2] / "bench"))
+from perception_accuracy import drawn_box
+
+PAGE, BAR, INK = (250, 250, 250), (181, 81, 63), (255, 255, 255)
+
+
+def panel_with_bar() -> np.ndarray:
+    """A page with a status strip (rows 0-14), an app bar (rows 15-48) and a title in the bar."""
+    panel = np.full((300, 400, 3), PAGE, np.uint8)
+    panel[15:49] = BAR
+    panel[24:40, 30:110] = INK  # the title's ink
+    return panel
+
+
+def test_a_title_whose_box_reaches_over_its_bar_is_its_ink() -> None:
+    panel = panel_with_bar()
+    shown = np.ones(panel.shape[:2], bool)
+    # the view box spans the bar's height and one row of the status strip above
+    assert drawn_box(panel, shown, (20, 14, 300, 49), 1, []) == (30, 24, 110, 40)
+    assert drawn_box(panel, shown, (20, 14, 300, 49), 3, []) == (29, 23, 111, 41)  # a camera's blur
+
+
+def test_a_filled_button_is_its_fill_and_a_row_on_the_page_its_ink() -> None:
+    panel = np.full((300, 400, 3), PAGE, np.uint8)
+    panel[100:140, 40:360] = BAR  # a button's fill
+    panel[115:125, 150:250] = INK  # its label
+    panel[200:230, 40:60] = BAR  # a row's icon ...
+    panel[205:215, 80:200] = (30, 30, 30)  # ... and title
+    panel[239, :] = (224, 224, 224)  # the row's divider, 26 levels off the page
+    shown = np.ones(panel.shape[:2], bool)
+    assert drawn_box(panel, shown, (30, 90, 370, 150), 1, []) == (40, 100, 360, 140)
+    assert drawn_box(panel, shown, (0, 195, 400, 240), 1, []) == (40, 200, 200, 230)
+
+
+def test_a_faint_hairline_fades_at_the_camera_s_scale() -> None:
+    panel = np.full((300, 400, 3), PAGE, np.uint8)
+    panel[205:215, 80:200] = (30, 30, 30)
+    panel[225, :] = (214, 214, 214)  # a rule across the row, 36 levels off the page when emitted
+    shown = np.ones(panel.shape[:2], bool)
+    assert drawn_box(panel, shown, (0, 195, 400, 240), 1, []) == (0, 205, 400, 226)
+    seen = drawn_box(panel, shown, (0, 195, 400, 240), 4, [])  # photographed at 1/4 of the panel's px
+    assert seen is not None and seen[3] <= 217 and 76 <= seen[0] <= 80
+
+
+def test_a_cutout_and_a_smaller_widget_drawn_over_are_not_the_widget() -> None:
+    panel = panel_with_bar()
+    panel[20:30, 250:270] = INK  # an icon drawn over the title's box: another widget
+    shown = np.ones(panel.shape[:2], bool)
+    assert drawn_box(panel, shown, (20, 15, 300, 49), 1, []) == (30, 20, 270, 40)
+    assert drawn_box(panel, shown, (20, 15, 300, 49), 1, [(245, 18, 275, 32)]) == (30, 24, 110, 40)
+    panel[15:49, 180:220] = 0  # a notch: no pixels there
+    shown[15:49, 180:220] = False
+    assert drawn_box(panel, shown, (20, 15, 300, 49), 1, [(245, 18, 275, 32)]) == (30, 24, 110, 40)
