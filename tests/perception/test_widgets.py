@@ -2,6 +2,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
+import cv2
 import numpy as np
 import pytest
 
@@ -16,6 +17,8 @@ from robotest.perception.widgets import (
     attach_captions,
     containment,
     detect_non_text,
+    group_list_rows,
+    ink_box,
     is_icon_glyph,
     split_key_rows,
 )
@@ -156,6 +159,80 @@ def test_an_icon_and_its_caption_below_are_one_widget() -> None:
     assert len(out) == len(found) - 2
     for kept in (row_icon, beside, far_below, off_centre, shifted):
         assert kept in out
+
+
+def test_an_icon_read_as_a_letter_still_takes_its_caption() -> None:
+    aspect = 540 / 1170
+    cart = (WidgetKind.TEXT, ScreenBox(0.35, 0.880, 0.40, 0.903), "b", 0.9)  # a cart icon read as "b"
+    caption = (WidgetKind.BUTTON, ScreenBox(0.33, 0.911, 0.42, 0.929), "", 1.0)  # "Cart", unread
+    word = (WidgetKind.TEXT, ScreenBox(0.60, 0.880, 0.75, 0.903), "Orders", 0.9)  # a word is no icon
+    under_word = (WidgetKind.BUTTON, ScreenBox(0.62, 0.911, 0.72, 0.929), "", 1.0)
+    out = attach_captions([cart, caption, word, under_word], aspect)
+    assert (WidgetKind.BUTTON, ScreenBox(0.33, 0.880, 0.42, 0.929), "", 0.9) in out
+    assert word in out and under_word in out and len(out) == 3
+
+
+def test_rows_of_a_list_are_one_widget_each() -> None:
+    aspect = 540 / 1170
+    found = []
+    for k, title in enumerate(("Apples", "Bread", "Coffee beans")):
+        y = 0.30 + 0.08 * k
+        found.append((WidgetKind.BUTTON, ScreenBox(0.04, y, 0.10, y + 0.028), "", 1.0))  # the icon
+        found.append((WidgetKind.TEXT, ScreenBox(0.15, y, 0.45, y + 0.016), title, 0.95))
+        subtitle = ScreenBox(0.15, y + 0.019, 0.30, y + 0.027)  # boxed, not read
+        found.append((WidgetKind.SLIDER, subtitle, "", 1.0))
+    switch = (WidgetKind.SWITCH, ScreenBox(0.85, 0.38, 0.95, 0.40), "", 1.0)  # far right: not the row's
+    out = group_list_rows([*found, switch], aspect)
+    rows = [f for f in out if f[0] is WidgetKind.LIST]
+    assert [f[2] for f in rows] == ["Apples", "Bread", "Coffee beans"]
+    b = rows[1][1]
+    assert (b.x0, b.y0, b.x1, b.y1) == pytest.approx((0.04, 0.38, 0.45, 0.408))
+    assert out == [*rows, switch]
+
+
+def test_a_lone_icon_with_its_text_or_a_grid_of_icons_is_no_list() -> None:
+    aspect = 540 / 1170
+    back = (WidgetKind.BUTTON, ScreenBox(0.03, 0.05, 0.09, 0.078), "", 1.0)
+    title = (WidgetKind.TEXT, ScreenBox(0.14, 0.05, 0.40, 0.075), "Settings", 0.95)
+    assert group_list_rows([back, title], aspect) == [back, title]  # one icon: no column
+    grid = [
+        (WidgetKind.BUTTON, ScreenBox(x, y, x + 0.12, y + 0.055), "", 1.0)
+        for x in (0.1, 0.4, 0.7)
+        for y in (0.2, 0.3)
+    ]
+    assert group_list_rows(grid, aspect) == grid  # icons stacked, but no text beside them
+
+
+def test_a_text_box_is_shrunk_to_its_ink() -> None:
+    screen = np.full((100, 300, 3), 240, np.uint8)
+    screen[40:56, 60:200] = 30  # the ink
+    screen[44:52, 70:80] = 240  # a counter inside a letter
+    assert ink_box(screen, (50, 30, 210, 66)) == (60, 40, 200, 56)
+    faint = np.full((100, 300, 3), 240, np.uint8)
+    faint[40:56, 60:200] = 225  # too little stands out to tell ink from noise
+    assert ink_box(faint, (50, 30, 210, 66)) == (50, 30, 210, 66)
+
+
+def test_the_screen_edge_cuts_are_not_widgets() -> None:
+    screen = np.full((960, 440, 3), 235, np.uint8)
+    screen[:22, :22] = 0  # a rounded corner's black
+    cv2.rectangle(screen, (300, 400), (439, 460), (60, 60, 60), -1)  # something reaching in from the edge
+    cv2.rectangle(screen, (40, 600), (439, 660), (80, 80, 80), -1)  # a button whose end the housing covers
+    cv2.rectangle(screen, (40, 200), (140, 260), (80, 80, 80), -1)  # an ordinary button
+    boxes = {tuple(int(v) for v in b) for b in detect_non_text(screen)}
+    assert any(b[0] <= 41 and b[1] <= 601 and b[2] >= 439 and b[3] >= 660 for b in boxes)
+    assert any(abs(b[0] - 40) <= 2 and abs(b[1] - 200) <= 2 for b in boxes)
+    assert not any(b[2] <= 30 and b[3] <= 30 for b in boxes)
+    assert not any(b[0] >= 290 and b[1] >= 390 and b[3] <= 470 for b in boxes)
+
+
+def test_a_faint_outline_on_a_dark_theme_is_found() -> None:
+    # a webcam's photo of a dark theme: an input field's outline 12 levels above the page
+    screen = np.full((960, 440, 3), 28, np.uint8)
+    cv2.rectangle(screen, (30, 300), (410, 350), (40, 40, 40), 2)
+    cv2.putText(screen, "Log in", (40, 120), cv2.FONT_HERSHEY_SIMPLEX, 1.0, (160, 160, 160), 2)
+    boxes = detect_non_text(screen)
+    assert any(abs(int(b[0]) - 30) <= 3 and abs(int(b[3]) - 351) <= 3 for b in boxes)
 
 
 def test_icon_glyphs_are_not_text() -> None:

@@ -87,13 +87,23 @@ def apply_nesting_rule(boxes: Boxes, threshold: float) -> Boxes:
     return np.asarray(boxes[~replaced], dtype=np.int64)
 
 
+def _edge_threshold(grey: NDArray[np.uint8]) -> float:
+    """Canny's upper threshold from the screen's own contrast: a dark theme photographed by a webcam
+    has a fraction of a light one's, and fixed thresholds lose its outlines."""
+    gx = cv2.Sobel(grey, cv2.CV_32F, 1, 0)
+    gy = cv2.Sobel(grey, cv2.CV_32F, 0, 1)
+    strong = float(np.percentile(np.hypot(gx, gy), 99))
+    return float(np.clip(0.35 * strong, 30.0, 75.0))
+
+
 def detect_non_text(screen: BgrImage, config: WidgetConfig | None = None) -> Boxes:
     """Candidate non-text widgets: bounding rectangles of closed Canny contours, filtered."""
     config = config or WidgetConfig()
     image = as_bgr(screen, "rectified screen", min_side=16)
     h, w = image.shape[:2]
-    grey = cv2.GaussianBlur(cv2.cvtColor(image, cv2.COLOR_BGR2GRAY), (3, 3), 0)
-    edges = cv2.Canny(grey, 25, 75)
+    grey = np.asarray(cv2.GaussianBlur(cv2.cvtColor(image, cv2.COLOR_BGR2GRAY), (3, 3), 0), np.uint8)
+    high = _edge_threshold(grey)
+    edges = cv2.Canny(grey, high / 3, high)
     kernel = np.ones((config.closing_px, config.closing_px), np.uint8)
     closed = cv2.morphologyEx(edges, cv2.MORPH_CLOSE, kernel)
     contours, _ = cv2.findContours(closed, cv2.RETR_LIST, cv2.CHAIN_APPROX_SIMPLE)
@@ -107,8 +117,59 @@ def detect_non_text(screen: BgrImage, config: WidgetConfig | None = None) -> Box
     not_huge = box_areas(boxes) <= config.max_area_fraction * w * h
     # full-width bars (status bar, app bar) and the screen border hold widgets but are none
     full_width = (boxes[:, 2] - boxes[:, 0]) >= 0.95 * w
-    boxes = boxes[sides_ok & not_huge & ~full_width]
+    # what the screen's edge cuts (a rounded corner, the arm reaching in) is no widget, unless it
+    # reaches past the middle (a button the housing covers the end of)
+    x0, y0, x1, y1 = (boxes[:, k] for k in range(4))
+    cut = (
+        ((x0 <= 1) & (x1 < w / 2))
+        | ((x1 >= w - 1) & (x0 > w / 2))
+        | ((y0 <= 1) & (y1 < h / 2))
+        | ((y1 >= h - 1) & (y0 > h / 2))
+    )
+    boxes = boxes[sides_ok & not_huge & ~full_width & ~cut]
     return apply_nesting_rule(boxes, config.nest_threshold)
+
+
+# ---------------------------------------------------------------------------------------------- text
+
+
+def ink_box(screen: BgrImage, box: Box) -> Box:
+    """A text box shrunk to its ink. The OCR detector pads the boxes it finds (about half a line
+    height on every side): the widget is what is drawn. Ink is what differs from the box's median by
+    more than half the strongest difference in it (the edge of a soft stroke sits halfway); the box
+    is kept as it is where too little stands out to tell."""
+    x0, y0, x1, y1 = box
+    patch = screen[max(0, y0) : y1, max(0, x0) : x1]
+    if patch.shape[0] < 4 or patch.shape[1] < 4:
+        return box
+    grey = cv2.cvtColor(patch, cv2.COLOR_BGR2GRAY).astype(np.int16)
+    difference = np.abs(grey - int(np.median(grey)))  # a text's ink covers less than half its box
+    strongest = int(np.percentile(difference, 99))
+    if strongest < 40:
+        return box
+    rows, cols = np.nonzero(_without_edge_bands(difference > strongest // 2))
+    if len(rows) == 0:
+        return box
+    return (
+        max(0, x0) + int(cols.min()),
+        max(0, y0) + int(rows.min()),
+        max(0, x0) + int(cols.max()) + 1,
+        max(0, y0) + int(rows.max()) + 1,
+    )
+
+
+def _without_edge_bands(ink: NDArray[np.bool_]) -> NDArray[np.bool_]:
+    """``ink`` without the rows and columns along its edges that are mostly ink: glyphs do
+    not span a box, the screen's edge or a bar's edge caught in it (a status bar's text) does."""
+    ink = ink.copy()
+    for _ in range(2):  # rows, then (transposed) columns
+        for order in (range(ink.shape[0]), range(ink.shape[0] - 1, -1, -1)):
+            for r in order:
+                if ink[r].mean() < 0.6:
+                    break
+                ink[r] = False
+        ink = ink.T
+    return ink
 
 
 # ---------------------------------------------------------------------------------------------- merging
@@ -161,13 +222,14 @@ def merge_text_and_boxes(
                 raws.append(_Raw((x0, y0, x1, y1), line.text, line.confidence, True))
             else:
                 raws.append(_Raw(line.box, line.text, line.confidence, False))
-        # inner parts of a box that frames a text (a button's shading) go with it
-        framed = boxes[used_box]
-        absorbed = (
-            containment(np.vstack([framed, boxes]))[: len(framed), len(framed) :].any(axis=0)
-            if len(framed)
-            else np.zeros(n_boxes, bool)
-        )
+        # the outer edge of a framing outline goes with the text (a text field's border gives two
+        # contours), and so does whatever lies inside either (a button's shading)
+        absorbed = np.zeros(n_boxes, bool)
+        if used_box.any():
+            inside = containment(boxes)
+            outer_edge = inside[:, used_box] & (areas[used_box][None, :] >= 0.7 * areas[:, None])
+            frame = used_box | outer_edge.any(axis=1)
+            absorbed = frame | inside[frame].any(axis=0)
         keep = ~used_box & ~glyph & ~absorbed
     else:
         raws.extend(_Raw(t.box, t.text, t.confidence, False) for t in lines)
@@ -353,9 +415,7 @@ def attach_captions(
     used: set[int] = set()
     out: list[tuple[WidgetKind, ScreenBox, str, float]] = []
     for i, (kind, icon, text, confidence) in enumerate(found):
-        if i in used or text or kind in (WidgetKind.KEY, WidgetKind.SLIDER):
-            continue
-        if not 0.6 <= icon.width * screen_aspect / max(icon.height, 1e-9) <= 1.7:
+        if i in used or not _is_icon(kind, icon, text, screen_aspect):
             continue
         best, best_gap = -1, 1.0  # a caption sits within an icon's height below it
         for j, (c_kind, caption, c_text, _) in enumerate(found):
@@ -378,6 +438,69 @@ def attach_captions(
             )
             out.append((WidgetKind.BUTTON, union, c_text, min(confidence, c_conf)))
     return out + [f for i, f in enumerate(found) if i not in used]
+
+
+def _is_icon(kind: WidgetKind, box: ScreenBox, text: str, screen_aspect: float) -> bool:
+    """A roughly square shape (a button, an image, a squat blob taken for a switch), or a lone
+    character (an icon read as one, a row's number)."""
+    if not 0.6 <= box.width * screen_aspect / max(box.height, 1e-9) <= 2.0:
+        return False
+    if kind is WidgetKind.TEXT:
+        return len(text.strip()) == 1
+    return not text and kind in (WidgetKind.BUTTON, WidgetKind.IMAGE, WidgetKind.SWITCH)
+
+
+def group_list_rows(
+    found: list[tuple[WidgetKind, ScreenBox, str, float]], screen_aspect: float
+) -> list[tuple[WidgetKind, ScreenBox, str, float]]:
+    """A list's rows: icons of one size stacked in a column, each with the texts that follow it on its
+    row (a title, its subtitle; read, or only boxed by the edge detector), are one list widget per
+    row: a tap anywhere on the row opens it. ``screen_aspect``: the screen's width / height in px."""
+    icons = [i for i, (k, b, t, _) in enumerate(found) if _is_icon(k, b, t, screen_aspect)]
+
+    def stacked(a: ScreenBox, b: ScreenBox) -> bool:
+        aligned = abs(a.center.x - b.center.x) <= 0.5 * a.width
+        return aligned and 0.7 <= b.height / a.height <= 1.43 and (b.y0 >= a.y1 or a.y0 >= b.y1)
+
+    column = [i for i in icons if any(j != i and stacked(found[i][1], found[j][1]) for j in icons)]
+    followers = sorted(
+        (j for j, (k, _, _, _) in enumerate(found) if j not in icons and k is not WidgetKind.KEY),
+        key=lambda j: found[j][1].x0,
+    )
+    taken: set[int] = set()
+    rows: list[tuple[int, list[int]]] = []
+    for i in sorted(column, key=lambda i: found[i][1].y0):
+        icon = found[i][1]
+        size = max(icon.width, icon.height / screen_aspect)  # in widths
+        top, bottom = icon.y0 - 0.5 * icon.height, icon.y1 + 0.5 * icon.height
+        reach = icon.x1 + 2 * size  # a row's text starts within about an icon's size of it
+        members = []
+        for j in followers:
+            box = found[j][1]
+            on_row = min(box.y1, bottom) - max(box.y0, top) >= 0.8 * box.height
+            if j not in taken and on_row and box.height <= 1.5 * icon.height and icon.x0 <= box.x0 <= reach:
+                members.append(j)
+                reach = max(reach, box.x1 + size)
+        # a text on the row, read or boxed as a line (wider than tall): not a grid of icons
+        if any(found[j][2] or found[j][1].width * screen_aspect > 1.5 * found[j][1].height for j in members):
+            rows.append((i, members))
+            taken.update(members)
+    if len(rows) < 2:
+        return found
+    grouped: list[tuple[WidgetKind, ScreenBox, str, float]] = []
+    for i, members in rows:
+        parts = [found[j] for j in [i, *members]]
+        union = ScreenBox(
+            min(p[1].x0 for p in parts),
+            min(p[1].y0 for p in parts),
+            max(p[1].x1 for p in parts),
+            max(p[1].y1 for p in parts),
+        )
+        texts = sorted((p for p in parts if p[2]), key=lambda p: (p[1].y0, p[1].x0))
+        confidence = min(p[3] for p in parts)
+        grouped.append((WidgetKind.LIST, union, " ".join(p[2] for p in texts), confidence))
+    used = {i for i, _ in rows} | taken
+    return grouped + [f for i, f in enumerate(found) if i not in used]
 
 
 # ---------------------------------------------------------------------------------------------- ids
@@ -477,10 +600,10 @@ class WidgetExtractor:
         labels = np.array([t.box for t in lines], np.int64).reshape(-1, 4)
         found = []
         for raw in raws:
-            x0, y0, x1, y1 = raw.box
+            x0, y0, x1, y1 = raw.box if raw.has_frame or not raw.text else ink_box(image, raw.box)
             box = ScreenBox(max(0.0, x0 / w), max(0.0, y0 / h), min(1.0, x1 / w), min(1.0, y1 / h))
             found.append((guess_kind(image, raw, keyboard, labels), box, raw.text, raw.confidence))
-        found = attach_captions(attach_labels(found), w / h)
+        found = group_list_rows(attach_captions(attach_labels(found), w / h), w / h)
         found.sort(key=lambda f: (round(f[1].y0, 3), f[1].x0))
         previous = base[0].extraction.widgets if base is not None else ()
         result = Extraction(assign_ids(found, previous), tuple(lines), fraction)
