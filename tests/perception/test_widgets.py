@@ -226,6 +226,18 @@ def test_the_screen_edge_cuts_are_not_widgets() -> None:
     assert not any(b[0] >= 290 and b[1] >= 390 and b[3] <= 470 for b in boxes)
 
 
+def test_the_arm_s_slanting_stripes_are_not_widgets() -> None:
+    screen = np.full((960, 440, 3), 235, np.uint8)
+    stripe = np.array([[100, 700], [130, 715], [330, 315], [300, 300]], np.int32)  # 27 deg off vertical
+    cv2.fillPoly(screen, [stripe], (90, 90, 90))
+    cv2.rectangle(screen, (40, 100), (400, 108), (120, 120, 120), -1)  # a slider's track: long, level
+    cv2.rectangle(screen, (40, 820), (200, 880), (80, 80, 80), -1)  # a button
+    boxes = [tuple(int(v) for v in b) for b in detect_non_text(screen)]
+    assert any(abs(b[0] - 40) <= 2 and abs(b[1] - 820) <= 2 for b in boxes)
+    assert any(abs(b[0] - 40) <= 2 and abs(b[1] - 100) <= 2 and b[2] >= 398 for b in boxes)
+    assert not any(b[1] < 700 and b[3] > 320 for b in boxes)  # nothing spans the stripe
+
+
 def test_a_faint_outline_on_a_dark_theme_is_found() -> None:
     # a webcam's photo of a dark theme: an input field's outline 12 levels above the page
     screen = np.full((960, 440, 3), 28, np.uint8)

@@ -7,7 +7,9 @@ kind is guessed from its appearance, and ids stay stable across frames of the sa
 from __future__ import annotations
 
 import hashlib
+from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import cv2
 import numpy as np
@@ -126,8 +128,19 @@ def detect_non_text(screen: BgrImage, config: WidgetConfig | None = None) -> Box
         | ((y0 <= 1) & (y1 < h / 2))
         | ((y1 >= h - 1) & (y0 > h / 2))
     )
-    boxes = boxes[sides_ok & not_huge & ~full_width & ~cut]
+    boxes = boxes[sides_ok & not_huge & ~full_width & ~cut & ~_long_slants(contours)]
     return apply_nesting_rule(boxes, config.nest_threshold)
+
+
+def _long_slants(contours: Sequence[NDArray[np.integer[Any] | np.floating[Any]]]) -> NDArray[np.bool_]:
+    """Contours that are long, thin and slanting. A screen's layout is drawn square to the screen;
+    the arm reaching over it is not, and its outline and stripes are no widgets."""
+    slant = np.zeros(len(contours), bool)
+    for i, contour in enumerate(contours):
+        (_, _), (a, b), angle = cv2.minAreaRect(contour)
+        tilt = abs(angle) % 90
+        slant[i] = max(a, b) > 3 * max(min(a, b), 1.0) and 12 <= tilt <= 78
+    return slant
 
 
 # ---------------------------------------------------------------------------------------------- text
