@@ -20,6 +20,7 @@ from robotest.perception.widgets import (
     group_list_rows,
     ink_box,
     is_icon_glyph,
+    merge_text_and_boxes,
     split_key_rows,
 )
 from tests.perception.conftest import ScriptedBackend
@@ -224,6 +225,17 @@ def test_the_screen_edge_cuts_are_not_widgets() -> None:
     assert any(abs(b[0] - 40) <= 2 and abs(b[1] - 200) <= 2 for b in boxes)
     assert not any(b[2] <= 30 and b[3] <= 30 for b in boxes)
     assert not any(b[0] >= 290 and b[1] >= 390 and b[3] <= 470 for b in boxes)
+
+
+def test_an_image_card_with_its_icon_is_a_widget_and_a_panel_of_widgets_is_not() -> None:
+    size = (442, 960)
+    card = [18, 107, 423, 232]  # 12 % of the screen
+    star = [[196, 142, 247, 191], [200, 149, 242, 189]]  # the icon's outer and inner contours
+    raws = merge_text_and_boxes([], np.array([card, *star], np.int64), size, WidgetConfig())
+    assert {r.box for r in raws} == {tuple(card), tuple(star[0])}
+    buttons = [[40, 120, 200, 160], [220, 120, 400, 160]]
+    raws = merge_text_and_boxes([], np.array([card, *buttons], np.int64), size, WidgetConfig())
+    assert {r.box for r in raws} == {tuple(b) for b in buttons}
 
 
 def test_the_arm_s_slanting_stripes_are_not_widgets() -> None:

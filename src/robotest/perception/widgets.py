@@ -122,11 +122,12 @@ def detect_non_text(screen: BgrImage, config: WidgetConfig | None = None) -> Box
     # what the screen's edge cuts (a rounded corner, the arm reaching in) is no widget, unless it
     # reaches past the middle (a button the housing covers the end of)
     x0, y0, x1, y1 = (boxes[:, k] for k in range(4))
+    edge = 3  # px: a rectified screen's outermost pixels may show its bezel
     cut = (
-        ((x0 <= 1) & (x1 < w / 2))
-        | ((x1 >= w - 1) & (x0 > w / 2))
-        | ((y0 <= 1) & (y1 < h / 2))
-        | ((y1 >= h - 1) & (y0 > h / 2))
+        ((x0 <= edge) & (x1 < w / 2))
+        | ((x1 >= w - edge) & (x0 > w / 2))
+        | ((y0 <= edge) & (y1 < h / 2))
+        | ((y1 >= h - edge) & (y0 > h / 2))
     )
     boxes = boxes[sides_ok & not_huge & ~full_width & ~cut & ~_long_slants(contours)]
     return apply_nesting_rule(boxes, config.nest_threshold)
@@ -257,8 +258,9 @@ def merge_text_and_boxes(
         )
         small_parent = part_of & (cand_areas[:, None] <= config.container_fraction * w * h)
         is_part = small_parent.any(axis=0)
-        # containers (cards, list panels) are not widgets when they hold several widgets
-        holds = inside.sum(axis=1)
+        # containers (cards, list panels) are not widgets when they hold several widgets (an icon's
+        # strokes are one: an image card with its icon is no container)
+        holds = inside[:, ~is_part].sum(axis=1)
         if len(text_boxes):
             holds = holds + (_overlap_fraction(text_boxes, candidates) > 0.8).sum(axis=0)
         container = (holds >= 2) & (cand_areas > config.container_fraction * w * h)
