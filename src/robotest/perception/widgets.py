@@ -117,8 +117,8 @@ def detect_non_text(screen: BgrImage, config: WidgetConfig | None = None) -> Box
     sides_ok = (rects[:, 2] >= min_side) & (rects[:, 3] >= min_side)
     # edges of the screen border itself (and near-full-screen panels) are not widgets
     not_huge = box_areas(boxes) <= config.max_area_fraction * w * h
-    # full-width bars (status bar, app bar) and the screen border hold widgets but are none
-    full_width = (boxes[:, 2] - boxes[:, 0]) >= 0.95 * w
+    # bars from edge to edge (status bar, app bar) and the screen border hold widgets but are none
+    full_width = (boxes[:, 0] <= 0.02 * w) & (boxes[:, 2] >= 0.98 * w)
     # what the screen's edge cuts (a rounded corner, the arm reaching in) is no widget, unless it
     # reaches past the middle (a button the housing covers the end of)
     x0, y0, x1, y1 = (boxes[:, k] for k in range(4))
