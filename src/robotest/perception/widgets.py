@@ -7,7 +7,6 @@ kind is guessed from its appearance, and ids stay stable across frames of the sa
 from __future__ import annotations
 
 import hashlib
-from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -129,19 +128,17 @@ def detect_non_text(screen: BgrImage, config: WidgetConfig | None = None) -> Box
         | ((y0 <= edge) & (y1 < h / 2))
         | ((y1 >= h - edge) & (y0 > h / 2))
     )
-    boxes = boxes[sides_ok & not_huge & ~full_width & ~cut & ~_long_slants(contours)]
-    return apply_nesting_rule(boxes, config.nest_threshold)
+    kept = np.flatnonzero(sides_ok & not_huge & ~full_width & ~cut)
+    kept = kept[[not _long_slant(contours[int(i)]) for i in kept]]
+    return apply_nesting_rule(boxes[kept], config.nest_threshold)
 
 
-def _long_slants(contours: Sequence[NDArray[np.integer[Any] | np.floating[Any]]]) -> NDArray[np.bool_]:
-    """Contours that are long, thin and slanting. A screen's layout is drawn square to the screen;
-    the arm reaching over it is not, and its outline and stripes are no widgets."""
-    slant = np.zeros(len(contours), bool)
-    for i, contour in enumerate(contours):
-        (_, _), (a, b), angle = cv2.minAreaRect(contour)
-        tilt = abs(angle) % 90
-        slant[i] = max(a, b) > 3 * max(min(a, b), 1.0) and 12 <= tilt <= 78
-    return slant
+def _long_slant(contour: NDArray[np.integer[Any] | np.floating[Any]]) -> bool:
+    """A long, thin, slanting contour. A screen's layout is drawn square to the screen; the arm
+    reaching over it is not, and its outline and stripes are no widgets."""
+    (_, _), (a, b), angle = cv2.minAreaRect(contour)
+    tilt = abs(angle) % 90
+    return bool(max(a, b) > 3 * max(min(a, b), 1.0) and 12 <= tilt <= 78)
 
 
 # ---------------------------------------------------------------------------------------------- text
