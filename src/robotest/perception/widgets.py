@@ -1,7 +1,8 @@
 """Widget extraction from a rectified screen, as in the paper: text widgets by two-granularity OCR,
 non-text widgets by Canny + morphological closing + bounding rectangles of contours with the nesting
 rule (0.85) and removal of overly large candidates; the two are merged by position, each widget's
-kind is guessed from its appearance, and ids stay stable across frames of the same screen.
+kind is guessed from its appearance, a settings row, a tab and a list's row become one widget each,
+and ids stay stable across frames of the same screen.
 """
 
 from __future__ import annotations
@@ -91,9 +92,9 @@ def apply_nesting_rule(boxes: Boxes, threshold: float) -> Boxes:
 def _edge_threshold(grey: NDArray[np.uint8]) -> float:
     """Canny's upper threshold from the screen's own contrast: a dark theme photographed by a webcam
     has a fraction of a light one's, and fixed thresholds lose its outlines."""
-    gx = cv2.Sobel(grey, cv2.CV_32F, 1, 0)
-    gy = cv2.Sobel(grey, cv2.CV_32F, 0, 1)
-    strong = float(np.percentile(np.hypot(gx, gy), 99))
+    gx = cv2.Sobel(grey, cv2.CV_32F, 1, 0)[::2, ::2]  # every other pixel tells the percentile as well
+    gy = cv2.Sobel(grey, cv2.CV_32F, 0, 1)[::2, ::2]
+    strong = float(np.percentile(cv2.magnitude(gx, gy), 99))
     return float(np.clip(0.35 * strong, 30.0, 75.0))
 
 
@@ -483,7 +484,7 @@ def group_list_rows(
     rows: list[tuple[int, list[int]]] = []
     for i in sorted(column, key=lambda i: found[i][1].y0):
         icon = found[i][1]
-        size = max(icon.width, icon.height / screen_aspect)  # in widths
+        size = max(icon.width, icon.height / screen_aspect)  # as a share of the screen's width
         top, bottom = icon.y0 - 0.5 * icon.height, icon.y1 + 0.5 * icon.height
         reach = icon.x1 + 2 * size  # a row's text starts within about an icon's size of it
         members = []
