@@ -173,6 +173,15 @@ def test_an_icon_read_as_a_letter_still_takes_its_caption() -> None:
     assert word in out and under_word in out and len(out) == 3
 
 
+def test_a_thin_icon_off_its_caption_s_centre_still_takes_it() -> None:
+    # 442 x 960 px: a note glyph 11 x 17 px, its box 8 px right of its caption's centre
+    w, h = 442, 960
+    note = (WidgetKind.BUTTON, ScreenBox(216 / w, 845 / h, 227 / w, 862 / h), "", 1.0)
+    caption = (WidgetKind.TEXT, ScreenBox(187 / w, 876 / h, 240 / w, 893 / h), "Playlists", 0.9)
+    out = attach_captions([note, caption], w / h)
+    assert [(f[0], f[2]) for f in out] == [(WidgetKind.BUTTON, "Playlists")]
+
+
 def test_rows_of_a_list_are_one_widget_each() -> None:
     aspect = 540 / 1170
     found = []

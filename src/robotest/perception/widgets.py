@@ -431,11 +431,12 @@ def attach_captions(
         if i in used or not _is_icon(kind, icon, text, screen_aspect):
             continue
         best, best_gap = -1, 1.0  # a caption sits within an icon's height below it
+        size = max(icon.width, icon.height / screen_aspect)  # a thin glyph's box is off its centre
         for j, (c_kind, caption, c_text, _) in enumerate(found):
             if j == i or j in used or c_kind is WidgetKind.KEY:
                 continue
             gap = (caption.y0 - icon.y1) / icon.height
-            centred = abs((caption.x0 + caption.x1) - (icon.x0 + icon.x1)) / 2 <= 0.5 * icon.width
+            centred = abs((caption.x0 + caption.x1) - (icon.x0 + icon.x1)) / 2 <= 0.5 * size
             caption_like = (
                 caption.height <= 1.6 * icon.height
                 and caption.width <= 5 * icon.width
