@@ -118,10 +118,10 @@ def detect_non_text(screen: BgrImage, config: WidgetConfig | None = None) -> Box
     # edges of the screen border itself (and near-full-screen panels) are not widgets
     not_huge = box_areas(boxes) <= config.max_area_fraction * w * h
     # bars from edge to edge (status bar, app bar) and the screen border hold widgets but are none
-    full_width = (boxes[:, 0] <= 0.02 * w) & (boxes[:, 2] >= 0.98 * w)
+    x0, y0, x1, y1 = (boxes[:, k] for k in range(4))
+    full_width = (x0 <= 0.02 * w) & (x1 >= 0.98 * w)
     # what the screen's edge cuts (a rounded corner, the arm reaching in) is no widget, unless it
     # reaches past the middle (a button the housing covers the end of)
-    x0, y0, x1, y1 = (boxes[:, k] for k in range(4))
     edge = 3  # px: a rectified screen's outermost pixels may show its bezel
     cut = (
         ((x0 <= edge) & (x1 < w / 2))
@@ -171,13 +171,13 @@ def ink_box(screen: BgrImage, box: Box) -> Box:
 
 
 def _without_edge_bands(ink: NDArray[np.bool_]) -> NDArray[np.bool_]:
-    """``ink`` without the rows and columns along its edges that are mostly ink: glyphs do
-    not span a box, the screen's edge or a bar's edge caught in it (a status bar's text) does."""
+    """``ink`` without the rows and columns along its edges that are ink nearly all across: glyphs
+    do not span a box, the screen's edge or a bar's edge caught in it (a status bar's text) does."""
     ink = ink.copy()
     for _ in range(2):  # rows, then (transposed) columns
         for order in (range(ink.shape[0]), range(ink.shape[0] - 1, -1, -1)):
             for r in order:
-                if ink[r].mean() < 0.6:
+                if ink[r].mean() < 0.9:
                     break
                 ink[r] = False
         ink = ink.T
@@ -215,6 +215,7 @@ def merge_text_and_boxes(
     text_boxes = np.array([t.box for t in lines], np.int64).reshape(-1, 4)
     n_boxes = len(boxes)
     areas = box_areas(boxes) if n_boxes else np.zeros(0)
+    holds_box = containment(boxes)  # [i, j]: box j lies in box i
     widget_sized = areas <= config.container_fraction * w * h
     used_box = np.zeros(n_boxes, bool)
     raws: list[_Raw] = []
@@ -238,10 +239,9 @@ def merge_text_and_boxes(
         # contours), and so does whatever lies inside either (a button's shading)
         absorbed = np.zeros(n_boxes, bool)
         if used_box.any():
-            inside = containment(boxes)
-            outer_edge = inside[:, used_box] & (areas[used_box][None, :] >= 0.7 * areas[:, None])
+            outer_edge = holds_box[:, used_box] & (areas[used_box][None, :] >= 0.7 * areas[:, None])
             frame = used_box | outer_edge.any(axis=1)
-            absorbed = frame | inside[frame].any(axis=0)
+            absorbed = frame | holds_box[frame].any(axis=0)
         keep = ~used_box & ~glyph & ~absorbed
     else:
         raws.extend(_Raw(t.box, t.text, t.confidence, False) for t in lines)
@@ -249,8 +249,8 @@ def merge_text_and_boxes(
     candidates = boxes[keep]
     if len(candidates):
         # parts mostly inside a larger widget-sized box (a switch's knob, an icon's strokes) belong to it
-        inside = containment(candidates)
-        cand_areas = box_areas(candidates)
+        inside = holds_box[np.ix_(keep, keep)]
+        cand_areas = areas[keep]
         part_of = (_overlap_fraction(candidates, candidates).T > 0.6) & (
             cand_areas[:, None] > cand_areas[None, :]
         )
