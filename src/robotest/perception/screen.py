@@ -187,12 +187,15 @@ def _candidates(value_small: GreyImage, config: ScreenConfig) -> list[_Candidate
     return _dedupe(found)
 
 
+_DARK_BODY = 70  # value (0-255) below which a region is read as a device body, not the desk or a screen
+
+
 def _dark_bodies(blurred: GreyImage, config: ScreenConfig) -> list[_Candidate]:
     """Dark, compact blobs: device bodies (with the screen inside when it is dark or framed); the
     screen is then found inside them. Dark slabs on the desk come out too and lose on texture."""
     h, w = blurred.shape
     image_area = float(h * w)
-    dark = (blurred < 70).astype(np.uint8) * 255
+    dark = (blurred < _DARK_BODY).astype(np.uint8) * 255
     # closed: a thin bezel ring stays whole; opened: a body touching a dark slab comes apart
     closed = cv2.morphologyEx(dark, cv2.MORPH_CLOSE, np.ones((5, 5), np.uint8))
     opened = cv2.morphologyEx(closed, cv2.MORPH_OPEN, cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (9, 9)))
@@ -235,7 +238,7 @@ def _outline_quads(value_small: GreyImage, config: ScreenConfig) -> list[Quad]:
     h, w = value_small.shape
     image_area = float(h * w)
     blurred = np.asarray(cv2.GaussianBlur(value_small, (5, 5), 0), dtype=np.uint8)
-    dark = (blurred < 70).astype(np.uint8)
+    dark = (blurred < _DARK_BODY).astype(np.uint8)
     # as thresholded, a thin bezel ring stays whole (around a light screen); opened, a body touching a
     # dark slab comes apart from it
     masks = [dark, cv2.morphologyEx(dark, cv2.MORPH_OPEN, np.ones((3, 3), np.uint8))]
