@@ -171,13 +171,15 @@ def ink_box(screen: BgrImage, box: Box) -> Box:
 
 
 def _without_edge_bands(ink: NDArray[np.bool_]) -> NDArray[np.bool_]:
-    """``ink`` without the rows and columns along its edges that are ink nearly all across: glyphs
-    do not span a box, the screen's edge or a bar's edge caught in it (a status bar's text) does."""
+    """``ink`` without the rows and columns along its edges that are mostly ink: glyphs do not span
+    a box, the screen's edge or a bar's edge caught in it (a status bar's text) does. Mostly, not
+    nearly all: a soft, blurred edge is ink only along part of a row (0.9 loses 5 of the bench's
+    185 status texts)."""
     ink = ink.copy()
     for _ in range(2):  # rows, then (transposed) columns
         for order in (range(ink.shape[0]), range(ink.shape[0] - 1, -1, -1)):
             for r in order:
-                if ink[r].mean() < 0.9:
+                if ink[r].mean() < 0.6:
                     break
                 ink[r] = False
         ink = ink.T
