@@ -11,11 +11,14 @@ import pytest
 
 from robotest.perception.screen import (
     ScreenConfig,
+    _bezel_inside,
+    _desk_between,
     _value_float,
     choose_orientation,
     detect_screen,
     extend_to_body,
     fit_screen_in_body,
+    polygon_area,
     text_line_mass,
     top_heaviness,
 )
@@ -193,3 +196,49 @@ def test_a_dark_uis_faint_edge_against_its_bezel_is_the_screen_edge() -> None:
     assert fitted is not None
     # the soft edge's steepest fall is at the screen's boundary
     assert np.abs(fitted[0] - corners(x, y, w, h)).max() < 2.0
+
+
+def _inset_quad(body: np.ndarray, insets: tuple[float, float, float, float]) -> np.ndarray:
+    """``body`` (an axis-aligned rectangle, clockwise from top left) with its top, right, bottom and
+    left sides moved in by ``insets`` shares of its size."""
+    size = float(np.sqrt(abs(polygon_area(body))))
+    top, right, bottom, left = (size * i for i in insets)
+    (x0, y0), (x1, y1) = body[0], body[2]
+    return corners(x0 + left, y0 + top, x1 - right - x0 - left, y1 - bottom - y0 - top)
+
+
+@pytest.mark.parametrize(
+    ("insets", "inside"),
+    [
+        ((0.035, 0.04, 0.038, 0.033), True),  # a phone's thin bezel
+        ((0.08, 0.08, 0.08, 0.08), True),  # an HMI's thick one (0.08 of its size: 12 mm on 176 mm)
+        ((0.08, 0.17, 0.08, 0.08), True),  # the same with its housing over one side of the panel
+        ((0.03, 0.15, 0.03, 0.03), True),  # a thin bezel with a housing over one side
+        ((0.13, 0.03, 0.12, 0.125), False),  # a UI region, not the bezel's width from every side
+        ((0.08, 0.25, 0.08, 0.08), False),  # no bezel is that wide
+        ((0.04, -0.06, 0.04, 0.04), False),  # running out over the desk
+    ],
+)
+def test_a_screen_fitted_in_a_body_lies_a_bezels_width_inside_it(
+    insets: tuple[float, float, float, float], inside: bool
+) -> None:
+    body = corners(100, 50, 300, 460)
+    assert _bezel_inside(body, _inset_quad(body, insets)) is inside
+
+
+def test_the_desk_between_a_screen_and_a_dark_object_is_no_part_of_the_screen() -> None:
+    image = draw_device(200)
+    x, y, w, h = SCREEN
+    cv2.rectangle(image, (20, y), (140, y + h), BODY, -1)  # a dark slab on the desk beside the device
+    value = np.asarray(cv2.cvtColor(image, cv2.COLOR_BGR2GRAY), np.uint8)
+    edges = np.asarray(cv2.Canny(cv2.GaussianBlur(value, (3, 3), 0), 40, 120), np.uint8)
+    screen = corners(x, y, w, h)
+    grown = corners(140, y, x + w - 140, h)  # the screen grown across the desk to the slab
+    assert _desk_between(value, edges, grown, screen)
+    # a light card on a dark UI: what lies between the card and the screen around it is the dark UI
+    dark = draw_device(18)
+    x0, y0 = x + 40, y + 80
+    cv2.rectangle(dark, (x0, y0), (x0 + 120, y0 + 90), (230, 230, 230), -1)
+    value = np.asarray(cv2.cvtColor(dark, cv2.COLOR_BGR2GRAY), np.uint8)
+    edges = np.asarray(cv2.Canny(cv2.GaussianBlur(value, (3, 3), 0), 40, 120), np.uint8)
+    assert not _desk_between(value, edges, screen, corners(x0, y0, 120, 90))

@@ -417,6 +417,38 @@ def _quad_distance(a: Quad, b: Quad) -> float:
     return min(float(np.linalg.norm(a - np.roll(b, k, axis=0), axis=1).mean()) for k in range(4))
 
 
+def _insets(outer: Quad, inner: Quad) -> NDArray[np.float64]:
+    """Per side of ``outer``: how far inside it the matching side of ``inner`` runs (at its middle;
+    negative: outside), as a share of ``outer``'s size."""
+    shift = min(
+        range(4), key=lambda k: float(np.linalg.norm(np.roll(inner, k, axis=0) - outer, axis=1).mean())
+    )
+    inner = np.roll(inner, shift, axis=0)
+    centre = outer.mean(axis=0)
+    insets = np.empty(4)
+    for i in range(4):
+        a, b = outer[i], outer[(i + 1) % 4]
+        normal = np.array([a[1] - b[1], b[0] - a[0]]) / max(float(np.linalg.norm(b - a)), 1e-9)
+        if float(np.dot(centre - a, normal)) < 0:
+            normal = -normal
+        insets[i] = float(np.dot((inner[i] + inner[(i + 1) % 4]) / 2 - a, normal))
+    return insets / math.sqrt(abs(polygon_area(outer)))
+
+
+_MAX_BEZEL = 0.2  # of a body's size: no bezel, with a housing over it, is wider
+
+
+def _bezel_inside(body: Quad, screen: Quad) -> bool:
+    """``screen`` lies a bezel's width inside ``body``, not anywhere the bezel search led (a UI element,
+    the desk): inside it on every side (the outline's runs are a few px off), equally far on three."""
+    insets = np.sort(_insets(body, screen))
+    if insets[0] < -0.03 or insets[3] > _MAX_BEZEL:
+        return False
+    three = insets[:3]  # a housing widens the fourth
+    # a phone's bezel is a few px: there the runs' own error, not the bezel, sets the tolerance
+    return float(three[2] - three[0]) <= max(0.02, 0.25 * float(three[1]))
+
+
 def _score(value_small: GreyImage, edges_small: GreyImage, cand: _Candidate) -> float:
     """How screen-like a quadrilateral is, 0..1: border contrast (emissive inside, darker frame), the
     same frame on every side, UI texture inside and none right outside, rectangular shape."""
@@ -1466,6 +1498,19 @@ def _contains(outer: Quad, inner: Quad) -> bool:
     )
 
 
+def _desk_between(value: GreyImage, edges: GreyImage, outer: Quad, inner: Quad) -> bool:
+    """What lies between ``outer`` and ``inner`` (a screen grown across the desk to a dark object, or a
+    UI element inside its screen) is the desk: brighter than a device body and bare of UI."""
+    mask = np.zeros(value.shape, np.uint8)
+    cv2.fillConvexPoly(mask, np.round(outer).astype(np.int32), 1)
+    centre = inner.mean(axis=0)
+    cv2.fillConvexPoly(mask, np.round(centre + (inner - centre) * 1.15).astype(np.int32), 0)
+    ring = mask > 0
+    if not ring.any():
+        return False
+    return float(np.median(value[ring])) > _DARK_BODY and float((edges[ring] > 0).mean()) < 0.02
+
+
 def _value(image: BgrImage) -> GreyImage:
     """The HSV value channel (max of B, G, R), as robotest.perception._image.value_channel but ~20x faster."""
     b, g, r = cv2.split(image)
@@ -1530,8 +1575,7 @@ def detect_screen(
     for outline in _outline_quads(v_small, config):
         body = outline / scale
         fit = judged(body)
-        # the screen lies a bezel's width inside its body's outline, not anywhere the bezel search led
-        if fit is not None and _quad_distance(fit[2], body) <= 0.08 * math.sqrt(abs(polygon_area(body))):
+        if fit is not None and _bezel_inside(body, fit[2]):
             fits.append(fit)
     fits = [f for f in fits if f[0] > 0]
     old_settled: Quad | None = None
@@ -1562,10 +1606,15 @@ def detect_screen(
         best_total, best_evidence, best_quad = fits[0]
         # a UI element framed by a dark background looks like a screen in its bezel, but the screen
         # holds its elements, never the other way round: a nearly as good quad around it wins (its
-        # look suffers from what it holds: the arm, a dialog's shadow)
+        # look suffers from what it holds: the arm, a dialog's shadow), unless what it adds is bare
+        # desk (the screen grown to a dark object beside its device)
         for total, evidence, quad in fits[1:]:
             nearly = total >= 0.75 * best_total or evidence >= best_evidence - 0.05
-            if nearly and _contains(quad, best_quad):
+            if (
+                nearly
+                and _contains(quad, best_quad)
+                and not _desk_between(v_small, edges_small, quad * scale, best_quad * scale)
+            ):
                 best_total, best_evidence, best_quad = total, evidence, quad
         best_quad = _to_body(value_f, best_quad, image_area, config)
         # sub-pixel, and the sides' exact angles (the bezel search tries them in 1-degree steps): the
