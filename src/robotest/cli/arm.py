@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-import threading
+import time
 
 import typer
 
@@ -26,7 +26,10 @@ def emulate_command(
     emulator.start()
     typer.echo(emulator.port)
     try:
-        threading.Event().wait()
+        # timed sleeps, not one untimed wait: the kernel may deliver SIGINT to the emulator's thread,
+        # and the main thread raises KeyboardInterrupt only when it wakes
+        while True:
+            time.sleep(0.2)
     except KeyboardInterrupt:
         typer.echo("stopped", err=True)
     finally:
