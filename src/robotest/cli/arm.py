@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import signal
 import time
 
 import typer
@@ -23,6 +24,8 @@ def emulate_command(
     if not time_scale > 0:
         raise ConfigError(f"--time-scale must be > 0, got {time_scale}")
     emulator = open_emulator(firmware, time_scale=time_scale)
+    # started in the background by a script, SIGINT arrives ignored: stopping on it is this command's contract
+    signal.signal(signal.SIGINT, signal.default_int_handler)
     emulator.start()
     typer.echo(emulator.port)
     try:
