@@ -57,9 +57,6 @@ class _NoText:
     def read(self, crop: NDArray[np.uint8]) -> tuple[str, float]:
         return "", 0.0
 
-    def upright_probability(self, crop: NDArray[np.uint8]) -> float:
-        return 1.0
-
 
 @pytest.mark.slow
 def test_other_perception_is_reported_against_the_recording(tmp_path: Path, recorded_session: Path) -> None:

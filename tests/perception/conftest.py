@@ -71,9 +71,6 @@ class ScriptedBackend:
     def read(self, crop: NDArray[np.uint8]) -> tuple[str, float]:
         return "", 0.0
 
-    def upright_probability(self, crop: NDArray[np.uint8]) -> float:
-        return 0.5
-
 
 @pytest.fixture
 def scripted() -> Callable[..., ScriptedBackend]:

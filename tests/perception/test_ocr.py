@@ -9,12 +9,15 @@ import pytest
 from robotest.errors import PerceptionError
 from robotest.perception.ocr import (
     OcrConfig,
+    RapidOcrBackend,
     TextLine,
     TextReader,
     Word,
     _split_by_gaps,
     merge_lines,
+    ocr_up_scorer,
     unsharp_mask,
+    upright_votes,
 )
 from tests.perception.conftest import ScriptedBackend
 from tests.perception.synth import FONT, render_gui
@@ -41,6 +44,39 @@ def test_real_engine_reads_soft_upsampled_text() -> None:
         read = {w for line in TextReader().read_screen(soft) for w in line.text.split()}
         expected = {w for w in gui.words if w.isalpha()}
         assert len(read & expected) >= 0.9 * len(expected), (theme, sorted(expected - read))
+
+
+def test_real_engine_tells_an_upright_screen_from_one_turned_180_degrees() -> None:
+    """The up-scorer on screens as small as the detector rectifies them (480 px long side, 12-20 px
+    text lines, soft), upright and turned, both themes."""
+    score = ocr_up_scorer(RapidOcrBackend())
+    for theme, seed in (("light", 3), ("dark", 5), ("dark", 6)):
+        gui = render_gui(size=(432, 936), theme=theme, seed=seed)
+        small = cv2.resize(gui.image, (221, 480), interpolation=cv2.INTER_AREA)
+        soft = np.asarray(cv2.GaussianBlur(small, (0, 0), 0.7), dtype=np.uint8)
+        turned = np.ascontiguousarray(soft[::-1, ::-1])
+        assert score(soft) > 0.55 and score(turned) < 0.45, theme
+
+
+class _Replies(ScriptedBackend):
+    """Reads each crop, then its 180-degree turn, as scripted (text, confidence) pairs."""
+
+    def __init__(self, replies: list[tuple[str, float]]) -> None:
+        super().__init__()
+        self.replies = replies
+
+    def read(self, crop: np.ndarray) -> tuple[str, float]:
+        return self.replies.pop(0)
+
+
+def test_crops_that_read_as_no_text_either_way_do_not_vote() -> None:
+    crop = np.zeros((16, 64, 3), np.uint8)
+    # a word reads better upright; an icon reads as "o" one way and as nothing the other
+    replies = [("Coffee", 0.99), ("Cge", 0.59), ("o", 0.2), ("", 0.0)]
+    assert upright_votes(_Replies(replies), [crop, crop]) == [pytest.approx(0.7)]
+    # no crop reads as text: all of them vote, the scorer is not left without evidence
+    assert upright_votes(_Replies([("o", 0.6), ("", 0.2)]), [crop]) == [pytest.approx(0.7)]
+    assert upright_votes(_Replies([]), []) == []
 
 
 def test_unsharp_mask_steepens_soft_edges() -> None:

@@ -90,10 +90,6 @@ class OcrBackend(Protocol):
         """Recognition only, one text line."""
         ...
 
-    def upright_probability(self, crop: BgrImage) -> float:
-        """Probability that a text-line crop is upright (not rotated 180°)."""
-        ...
-
 
 class RapidOcrBackend:
     """rapidocr 3.10 with its bundled models. Its per-call flags are sticky, so every call passes
@@ -163,20 +159,6 @@ class RapidOcrBackend:
         if not txts or not scores:
             return "", 0.0
         return str(txts[0]), float(scores[0])
-
-    def upright_probability(self, crop: BgrImage) -> float:
-        """The orientation classifier's vote averaged with the recogniser's: upright text reads with
-        more confidence than the same crop turned 180° (the classifier alone errs on tiny text)."""
-        out = self._call(crop, use_det=False, use_cls=True, use_rec=False)
-        res = getattr(out, "cls_res", None)
-        cls_vote = 0.5
-        if res:
-            label, score = res[0]
-            cls_vote = float(score) if str(label) == "0" else 1.0 - float(score)
-        _, upright = self.read(crop)
-        _, flipped = self.read(np.ascontiguousarray(crop[::-1, ::-1]))
-        rec_vote = 0.5 + 0.5 * float(np.clip(upright - flipped, -1.0, 1.0))
-        return 0.5 * (cls_vote + rec_vote)
 
 
 def unsharp_mask(image: BgrImage, sigma_px: float, amount: float) -> BgrImage:
@@ -381,16 +363,35 @@ def text_line_crops(screen: BgrImage, limit: int = 5) -> list[BgrImage]:
     return crops
 
 
+_MIN_VOTING_CHARS = 3  # a crop read as fewer characters both ways is an icon or the arm, not text
+
+
+def upright_votes(backend: OcrBackend, crops: list[BgrImage]) -> list[float]:
+    """Per text-line crop, 0..1: how much better it reads as it is than turned 180 degrees (0.5 =
+    no difference). Upright text reads with more confidence than the same crop upside down; crops
+    that read as too few characters either way do not vote unless no crop reads as text."""
+    votes, voters = [], []
+    for crop in crops:
+        text, upright = backend.read(crop)
+        flipped_text, flipped = backend.read(np.ascontiguousarray(crop[::-1, ::-1]))
+        vote = 0.5 + 0.5 * float(np.clip(upright - flipped, -1.0, 1.0))
+        votes.append(vote)
+        if max(len(text.strip()), len(flipped_text.strip())) >= _MIN_VOTING_CHARS:
+            voters.append(vote)
+    return voters or votes
+
+
 def ocr_up_scorer(backend: OcrBackend) -> Any:
-    """An up-scorer for screen recognition: mean upright probability of a few text-line crops."""
+    """An up-scorer for screen recognition: the median upright vote of a few text-line crops.
+    rapidocr's orientation classifier is not asked: on the 12-20 px lines of a rectified screen it
+    called 93 of 320 upright bench screens upside down, the recogniser's confidence 20."""
 
     def score(rectified: BgrImage) -> float:
         crops = text_line_crops(rectified)
-        if not crops:
-            return 0.5
         try:
-            return float(np.mean([backend.upright_probability(c) for c in crops]))
+            votes = upright_votes(backend, crops)
         except PerceptionError:
             return 0.5
+        return float(np.median(votes)) if votes else 0.5
 
     return score
