@@ -17,6 +17,7 @@ from robotest.perception.screen import (
     _value_float,
     camera_to_screen,
     detect_screen,
+    fit_screen_in_body,
     follow_ring,
     polygon_area,
     rectify,
@@ -68,6 +69,38 @@ def test_finds_a_dark_screen_with_the_arm_across_its_body(seed: int) -> None:
         key=lambda e: float(e.mean()),
     )
     assert errors.max() < 2.0, errors
+
+
+def _framed_device_on_desk(*, arm: bool) -> tuple[np.ndarray, np.ndarray]:
+    """A grey photo of a light screen in its body on a desk, a housing over its right 30 px (unlit
+    glass, darker than the bezel), and the corners of its lit area; ``arm``: a bar crosses the right
+    side, over the unlit glass, the bezel and the desk."""
+    image = np.full((400, 640), 120.0, np.float32)
+    cv2.rectangle(image, (100, 80), (499, 319), 31.0, -1)
+    x0, y0, x1, y1 = 130, 110, 469, 289
+    cv2.rectangle(image, (x0, y0), (x1, y1), 230.0, -1)
+    for y in range(y0 + 20, y1 - 10, 24):  # rows of text
+        cv2.line(image, (x0 + 20, y), (x0 + 150, y), 90.0, 2)
+    lit_x1 = x1 - 30
+    cv2.rectangle(image, (lit_x1 + 1, y0), (x1, y1), 21.0, -1)
+    if arm:
+        cv2.rectangle(image, (lit_x1 - 60, 150), (639, 185), 60.0, -1)
+    noisy = cv2.GaussianBlur(image, (0, 0), 0.8) + np.random.default_rng(3).normal(0, 1.5, image.shape)
+    grey = np.clip(noisy, 0, 255).astype(np.uint8)
+    lit = np.array([[x0, y0], [lit_x1 + 1, y0], [lit_x1 + 1, y1 + 1], [x0, y1 + 1]], np.float64)
+    return np.repeat(grey[:, :, None], 3, axis=2), lit
+
+
+@pytest.mark.parametrize("arm", [True, False], ids=["under-the-arm", "bare"])
+def test_the_screen_fitted_in_a_housing_is_its_lit_area(arm: bool) -> None:
+    # the arm crosses the unlit glass and the bezel alike: the strip is judged where it does not
+    image, lit = _framed_device_on_desk(arm=arm)
+    body = np.array([[100, 80], [500, 80], [500, 320], [100, 320]], np.float64)
+    near = lit + np.array([[-3, -2], [4, -3], [3, 2], [-2, 3]])
+    for rough in (body, near):
+        fitted = fit_screen_in_body(_value_float(image), rough, 48)
+        assert fitted is not None
+        assert np.abs(fitted[0] - lit).max() < 1.5, fitted[0]
 
 
 @pytest.mark.parametrize("lit_inside", [False, True])

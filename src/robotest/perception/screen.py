@@ -937,13 +937,16 @@ def _band_stats(
     outer_offsets: NDArray[np.float64],
     whole_side: bool = False,
     tolerance: float = 5.0,
+    rows: NDArray[np.bool_] | None = None,
 ) -> tuple[bool, float] | None:
     """(uniform, level) of the band between ``inner`` and ``outer_offsets``; None if too thin. The
-    band may be interrupted (the arm over a bezel) unless ``whole_side``."""
-    mask = _band_mask(scan, inner, outer_offsets)
+    band may be interrupted (the arm over a bezel) unless ``whole_side``: then it runs along all of
+    ``rows`` (the samples along the side not covered by something else; default all)."""
+    judged = np.ones(len(scan.u), np.bool_) if rows is None else rows
+    mask = _band_mask(scan, inner, outer_offsets) & judged[:, None]
     counts = mask.sum(axis=1)
     ok = counts > 0
-    if ok.sum() < 0.5 * len(counts):
+    if ok.sum() < 0.5 * judged.sum():
         return None
     values = np.where(mask, scan.profiles, 0.0)
     means = values.sum(axis=1)[ok] / counts[ok]
@@ -954,7 +957,7 @@ def _band_stats(
     if whole_side:
         # the rough side may run past the screen's corners: judge the middle 80 %
         trim = len(steps) // 10
-        if ok.mean() < 0.9 or float(np.percentile(steps[trim : len(steps) - trim], 95)) > 4.0:
+        if ok.sum() < 0.9 * judged.sum() or float(np.percentile(steps[trim : len(steps) - trim], 95)) > 4.0:
             return False, level
     return float(np.median(spread)) <= tolerance and float(np.median(steps)) <= 3.0, level
 
@@ -1113,15 +1116,24 @@ def _edge_threshold(bright: float) -> float:
 
 def _unlit_strip(scan: _SideScan, bezel: _Bezel) -> _Line | None:
     """The inner edge of a uniform band along the whole side just inside the screen's edge, darker
-    than the bezel: unlit glass (a housing covering the panel's edge), not part of the lit screen."""
+    than the bezel: unlit glass (a housing covering the panel's edge), not part of the lit screen.
+    Where the arm crosses the side it covers the bezel as well: those samples are not judged."""
     lines = list(scan.lines)
     j = lines.index(bezel.screen)
     edge = bezel.screen.offset + bezel.screen.slope * scan.u
+    outline = edge + bezel.gap if bezel.gap is not None else np.full_like(edge, scan.offsets[-1])
+    bezel_mask = _band_mask(scan, bezel.screen, outline)
+    counts = np.maximum(bezel_mask.sum(axis=1), 1)
+    bezel_means = np.where(bezel_mask, scan.profiles, 0.0).sum(axis=1) / counts
+    # the bezel is uniform (within _band_stats' tolerance): where it is not, something lies over it
+    uncovered = np.abs(bezel_means - bezel.level) <= 6.0
+    if uncovered.mean() < 0.6:  # as for an edge's strength, 60 % of the side must be seen
+        return None
     found: _Line | None = None
     for inner in reversed(lines[:j]):
         if edge[0] - inner.offset - inner.slope * scan.u[0] < 3.0:
             continue
-        stats = _band_stats(scan, inner, edge, whole_side=True)
+        stats = _band_stats(scan, inner, edge, whole_side=True, rows=uncovered)
         if stats is None or not stats[0] or stats[1] > bezel.level - 4.0:
             break
         if inner.polarity < 0:  # the lit screen inside is brighter than the strip
