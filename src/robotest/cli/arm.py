@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import signal
-import time
+import threading
 
 import typer
 
@@ -29,10 +29,7 @@ def emulate_command(
     emulator.start()
     typer.echo(emulator.port)
     try:
-        # timed sleeps, not one untimed wait: the kernel may deliver SIGINT to the emulator's thread,
-        # and the main thread raises KeyboardInterrupt only when it wakes
-        while True:
-            time.sleep(0.2)
+        threading.Event().wait()  # a lock wait that a signal interrupts (POSIX, Python >= 3.2)
     except KeyboardInterrupt:
         typer.echo("stopped", err=True)
     finally:

@@ -384,7 +384,7 @@ def upright_votes(backend: OcrBackend, crops: list[BgrImage]) -> list[float]:
 def ocr_up_scorer(backend: OcrBackend) -> Any:
     """An up-scorer for screen recognition: the median upright vote of a few text-line crops.
     rapidocr's orientation classifier is not asked: on the 12-20 px lines of a rectified screen it
-    called 93 of 320 upright bench screens upside down, the recogniser's confidence 20."""
+    called 93 of 320 upright bench screens upside down, the recogniser's confidence 23."""
 
     def score(rectified: BgrImage) -> float:
         crops = text_line_crops(rectified)

@@ -1125,7 +1125,7 @@ def _unlit_strip(scan: _SideScan, bezel: _Bezel) -> _Line | None:
     bezel_mask = _band_mask(scan, bezel.screen, outline)
     counts = np.maximum(bezel_mask.sum(axis=1), 1)
     bezel_means = np.where(bezel_mask, scan.profiles, 0.0).sum(axis=1) / counts
-    # the bezel is uniform (within _band_stats' tolerance): where it is not, something lies over it
+    # along the side the bezel's level changes only smoothly (glare): far off it, something lies over it
     uncovered = np.abs(bezel_means - bezel.level) <= 6.0
     if uncovered.mean() < 0.6:  # as for an edge's strength, 60 % of the side must be seen
         return None
