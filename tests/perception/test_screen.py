@@ -8,8 +8,9 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from robotest.analyzer.metrics import visible_area
 from robotest.errors import PerceptionError
-from robotest.perception.calibration import Undistorter
+from robotest.perception.calibration import CameraCalibration, Undistorter
 from robotest.perception.screen import (
     ScreenConfig,
     ScreenTracker,
@@ -25,6 +26,8 @@ from robotest.perception.screen import (
     ring_of,
     screen_to_camera,
 )
+from robotest.sim.rig import SimRigConfig, build_sim_rig
+from robotest.sim.scene import PlacementOptions
 from tests.perception.synth import Gui, Photo, photograph, render_gui
 
 
@@ -71,18 +74,26 @@ def test_finds_a_dark_screen_with_the_arm_across_its_body(seed: int) -> None:
     assert errors.max() < 2.0, errors
 
 
-def _framed_device_on_desk(*, arm: bool) -> tuple[np.ndarray, np.ndarray]:
-    """A grey photo of a light screen in its body on a desk, a housing over its right 30 px (unlit
-    glass, darker than the bezel), and the corners of its lit area; ``arm``: a bar crosses the right
-    side, over the unlit glass, the bezel and the desk."""
+def _device_on_desk(
+    *, unlit_right: float | None, arm: bool, side_face: bool
+) -> tuple[np.ndarray, np.ndarray]:
+    """A grey photo of a light screen in its body on a desk, and the corners of its lit area.
+    ``unlit_right``: a housing covers the screen's right 30 px, which show unlit glass this much darker
+    than the bezel; ``arm``: a bar crosses the right side; ``side_face``: a 6 px bezel, and past the
+    outline's right and bottom the body's side (brighter than its face, darker than the desk)."""
     image = np.full((400, 640), 120.0, np.float32)
+    if side_face:
+        cv2.rectangle(image, (100, 80), (509, 329), 50.0, -1)
     cv2.rectangle(image, (100, 80), (499, 319), 31.0, -1)
-    x0, y0, x1, y1 = 130, 110, 469, 289
+    bezel = 6 if side_face else 30
+    x0, y0, x1, y1 = 100 + bezel, 80 + bezel, 499 - bezel, 319 - bezel
     cv2.rectangle(image, (x0, y0), (x1, y1), 230.0, -1)
     for y in range(y0 + 20, y1 - 10, 24):  # rows of text
         cv2.line(image, (x0 + 20, y), (x0 + 150, y), 90.0, 2)
-    lit_x1 = x1 - 30
-    cv2.rectangle(image, (lit_x1 + 1, y0), (x1, y1), 21.0, -1)
+    lit_x1 = x1
+    if unlit_right is not None:
+        lit_x1 = x1 - 30
+        cv2.rectangle(image, (lit_x1 + 1, y0), (x1, y1), 31.0 - unlit_right, -1)
     if arm:
         cv2.rectangle(image, (lit_x1 - 60, 150), (639, 185), 60.0, -1)
     noisy = cv2.GaussianBlur(image, (0, 0), 0.8) + np.random.default_rng(3).normal(0, 1.5, image.shape)
@@ -91,16 +102,101 @@ def _framed_device_on_desk(*, arm: bool) -> tuple[np.ndarray, np.ndarray]:
     return np.repeat(grey[:, :, None], 3, axis=2), lit
 
 
-@pytest.mark.parametrize("arm", [True, False], ids=["under-the-arm", "bare"])
-def test_the_screen_fitted_in_a_housing_is_its_lit_area(arm: bool) -> None:
-    # the arm crosses the unlit glass and the bezel alike: the strip is judged where it does not
-    image, lit = _framed_device_on_desk(arm=arm)
+@pytest.mark.parametrize(
+    ("unlit_right", "arm", "side_face"),
+    [(10.0, True, False), (10.0, False, False), (None, False, True)],
+    ids=["unlit-glass-under-the-arm", "unlit-glass", "thin-bezel-and-body-side"],
+)
+def test_the_screen_fitted_in_its_body_is_its_lit_area(
+    unlit_right: float | None, arm: bool, side_face: bool
+) -> None:
+    # the arm crosses the unlit glass and the bezel alike, so the strip is judged where it is not; a
+    # thin bezel's band ends at the outline even though the body's side beyond is uniform too
+    image, lit = _device_on_desk(unlit_right=unlit_right, arm=arm, side_face=side_face)
     body = np.array([[100, 80], [500, 80], [500, 320], [100, 320]], np.float64)
     near = lit + np.array([[-3, -2], [4, -3], [3, 2], [-2, 3]])
     for rough in (body, near):
         fitted = fit_screen_in_body(_value_float(image), rough, 48)
         assert fitted is not None
         assert np.abs(fitted[0] - lit).max() < 1.5, fitted[0]
+
+
+def _simulated_photo(config: SimRigConfig) -> tuple[np.ndarray, np.ndarray]:
+    """A simulated photo (undistorted with the true lens) and, for evaluation only, the corners of the
+    part of its panel the camera sees."""
+    with build_sim_rig(config) as rig:
+        rig.clock.advance_ns(2_000_000_000)
+        photo = rig.cameras["dut"].capture().image
+        truth = rig.truth.station("dut")
+    area = visible_area(config.dut)
+    assert area is not None
+    panel = np.array(
+        [[area.x0, area.y0, 1], [area.x1, area.y0, 1], [area.x1, area.y1, 1], [area.x0, area.y1, 1]]
+    )
+    pts = (truth.panel_to_undistorted @ panel.T).T
+    k = truth.intrinsics.matrix()
+    dist = truth.intrinsics.dist_coeffs().ravel()
+    calibration = CameraCalibration(
+        tuple((float(r[0]), float(r[1]), float(r[2])) for r in k),
+        tuple(float(v) for v in dist),
+        0.0,
+        (int(photo.shape[1]), int(photo.shape[0])),
+    )
+    return Undistorter(calibration).undistort(photo), np.asarray(pts[:, :2] / pts[:, 2:], np.float64)
+
+
+@pytest.mark.parametrize(
+    ("app", "dut", "seed"),
+    [
+        ("banking", "phone-punch-hole", 168),
+        ("city", "phone-notch", 137),
+        ("city", "phone-punch-hole", 100033),
+    ],
+)
+def test_detects_simulated_screens_that_once_failed(app: str, dut: str, seed: int) -> None:
+    # bench poses (seed 0 #168 and #137, held-out seed 1 #33): thin bezels whose body's side beyond
+    # the outline was taken for the bezel, a corner 14-435 px off
+    placement = PlacementOptions(mode="free", camera_tilt_deg=(0.0, 12.0))
+    config = SimRigConfig(app=app, dut=dut, theme="light", seed=seed, placement=placement)
+    image, visible = _simulated_photo(config)
+    detection = detect_screen(image)
+    assert detection.found
+    corners = np.asarray(detection.corners_px)
+    worst = min(float(np.linalg.norm(np.roll(corners, k, 0) - visible, axis=1).max()) for k in range(4))
+    assert worst < 2.0, (corners, visible)
+
+
+def _phone_beside_the_arm(*, wood_grain: bool) -> tuple[np.ndarray, np.ndarray]:
+    """A grey photo of a light phone screen in its thin bezel, the arm (a dark bar with a light stripe)
+    parked beside it on the desk, and the corners of the screen; ``wood_grain``: the desk is striped
+    as wood is, edges everywhere, instead of bare."""
+    rows, cols = np.mgrid[0:480, 0:720].astype(np.float32)
+    grain = 25.0 * np.sin((rows + 6.0 * np.sin(cols / 40.0)) * 2 * np.pi / 9.0) if wood_grain else 0.0
+    image = np.asarray(110.0 + grain + 0.0 * rows, np.float32)
+    cv2.rectangle(image, (250, 90), (449, 449), 30.0, -1)
+    x0, y0, x1, y1 = 258, 98, 441, 441
+    cv2.rectangle(image, (x0, y0), (x1, y1), 225.0, -1)
+    for y in range(y0 + 30, y1 - 20, 30):  # rows of text
+        cv2.line(image, (x0 + 15, y), (x0 + 110, y), 80.0, 2)
+    cv2.rectangle(image, (520, 0), (600, 479), 45.0, -1)
+    cv2.rectangle(image, (545, 0), (565, 479), 110.0, -1)
+    noisy = cv2.GaussianBlur(image, (0, 0), 1.0) + np.random.default_rng(3).normal(0, 1.5, image.shape)
+    grey = np.clip(noisy, 0, 255).astype(np.uint8)
+    screen = np.array([[x0, y0], [x1 + 1, y0], [x1 + 1, y1 + 1], [x0, y1 + 1]], np.float64)
+    return np.repeat(grey[:, :, None], 3, axis=2), screen
+
+
+@pytest.mark.parametrize("wood_grain", [False, True], ids=["bare-desk", "wood-grain"])
+def test_the_screen_is_not_grown_across_the_desk_to_the_arm_beside_it(wood_grain: bool) -> None:
+    # the quad from the screen's left edge to the arm's far edge holds the screen and looks as good;
+    # on a bare desk the bare strip tells; on wood the grain hides it, but the arm is no bezel: the
+    # grown quad's bezel evidence drops
+    image, screen = _phone_beside_the_arm(wood_grain=wood_grain)
+    detection = detect_screen(image)
+    assert detection.found
+    corners = np.asarray(detection.corners_px)
+    worst = min(float(np.abs(np.roll(corners, k, 0) - screen).max()) for k in range(4))
+    assert worst < 1.5, corners
 
 
 @pytest.mark.parametrize("lit_inside", [False, True])

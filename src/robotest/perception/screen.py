@@ -982,6 +982,11 @@ def _bezels(scan: _SideScan, screen_bright: float) -> list[_Bezel]:
     strongest = max((ln.strength for ln in lines), default=1.0)
     for j, inner in enumerate(lines):
         found: tuple[float | None, float, float, float] | None = None
+        # a band from a lit screen's clear edge (as strong as the side's strongest) that goes on past
+        # a real boundary (a thin bezel's outline, then the body's side) may end there too (from a
+        # dark UI's faint edges more hypotheses only make more wrong combinations)
+        boundaries: list[tuple[float | None, float, float, float]] = []
+        clear_edge = inner.strength >= 0.8 * strongest
         for outer in [*lines[j + 1 :], None]:
             outer_offsets = outer.offset + outer.slope * scan.u if outer is not None else end
             gap = float(np.median(outer_offsets - inner.offset - inner.slope * scan.u))
@@ -1005,8 +1010,16 @@ def _bezels(scan: _SideScan, screen_bright: float) -> list[_Bezel]:
                 outer.strength / strongest if outer is not None else 0.5,
                 0.5 if beyond is None else float(beyond > level + 8.0),
             )
-        if found is not None and found[1] <= min(screen_bright - 25.0, 0.55 * screen_bright):
-            out.append(_Bezel(inner, found[0], found[1], inner.strength, found[2], found[3]))
+            if clear_edge and beyond is not None and abs(beyond - level) > 8.0:
+                boundaries.append(found)
+        if found is None:
+            continue
+        # the body's side beyond a thin bezel is at least half as wide as the bezel: a boundary close
+        # to the band's end is that end's blur
+        ends = [b for b in boundaries if found[0] is None or (b[0] or 0.0) <= found[0] / 1.5]
+        for width, band_level, outline, darkest in [*ends, found]:
+            if band_level <= min(screen_bright - 25.0, 0.55 * screen_bright):
+                out.append(_Bezel(inner, width, band_level, inner.strength, outline, darkest))
     closed = [b for b in out if b.gap is not None]
     return closed or out
 
@@ -1619,9 +1632,13 @@ def detect_screen(
         # a UI element framed by a dark background looks like a screen in its bezel, but the screen
         # holds its elements, never the other way round: a nearly as good quad around it wins (its
         # look suffers from what it holds: the arm, a dialog's shadow), unless what it adds is bare
-        # desk (the screen grown to a dark object beside its device)
+        # desk (the screen grown to a dark object beside its device). Its bezel must be nearly as
+        # clear too, one side unseen at most: grown across a textured desk to the arm, the look
+        # holds up but the bezel evidence drops (0.99 -> 0.74)
         for total, evidence, quad in fits[1:]:
-            nearly = total >= 0.75 * best_total or evidence >= best_evidence - 0.05
+            nearly = evidence >= best_evidence - 0.05 or (
+                total >= 0.75 * best_total and evidence >= best_evidence - 0.15
+            )
             if (
                 nearly
                 and _contains(quad, best_quad)
