@@ -14,6 +14,7 @@ from robotest.perception.calibration import CameraCalibration, Undistorter
 from robotest.perception.screen import (
     ScreenConfig,
     ScreenTracker,
+    _completed,
     _outline_quads,
     _value_float,
     camera_to_screen,
@@ -194,6 +195,47 @@ def test_the_screen_is_not_grown_across_the_desk_to_the_arm_beside_it(wood_grain
     image, screen = _phone_beside_the_arm(wood_grain=wood_grain)
     detection = detect_screen(image)
     assert detection.found
+    corners = np.asarray(detection.corners_px)
+    worst = min(float(np.abs(np.roll(corners, k, 0) - screen).max()) for k in range(4))
+    assert worst < 1.5, corners
+
+
+def test_a_quad_with_a_corner_no_rectangle_has_is_completed_from_the_other_three() -> None:
+    screen = np.array([[100.0, 50.0], [300.0, 60.0], [290.0, 400.0], [95.0, 390.0]])
+    assert _completed(screen) == []  # a photographed rectangle's corners are all near 90 degrees
+    cut = screen.copy()
+    cut[2] = [200.0, 300.0]  # pulled in by the arm over it
+    completions = _completed(cut)
+    assert len(completions) == 4
+    # the parallelogram through the three true corners puts the fourth 5 px from where it is
+    assert min(float(np.abs(q - screen).max()) for q in completions) < 6.0
+
+
+@pytest.mark.parametrize("angle_deg", [20.0, 45.0, 70.0])
+@pytest.mark.parametrize("arm_width", [90.0, 130.0, 170.0])
+def test_finds_the_screen_whose_corner_the_arm_hides(angle_deg: float, arm_width: float) -> None:
+    # the arm's round end covers the screen's bottom right corner and the bezel around it: a
+    # candidate has a corner where the arm's edge meets the screen's
+    rows, cols = np.mgrid[0:480, 0:720].astype(np.float32)
+    image = np.full((480, 720), 110.0, np.float32)
+    cv2.rectangle(image, (250, 60), (449, 419), 30.0, -1)
+    x0, y0, x1, y1 = 258, 68, 441, 411
+    cv2.rectangle(image, (x0, y0), (x1, y1), 225.0, -1)
+    for y in range(y0 + 30, y1 - 20, 30):  # rows of text
+        cv2.line(image, (x0 + 15, y), (x0 + 110, y), 80.0, 2)
+    tip_x, tip_y, angle = x1 - 30.0, y1 - 40.0, math.radians(angle_deg)
+    along = (cols - tip_x) * math.cos(angle) + (rows - tip_y) * math.sin(angle)
+    across = -(cols - tip_x) * math.sin(angle) + (rows - tip_y) * math.cos(angle)
+    arm = ((along > 0) & (np.abs(across) < arm_width / 2)) | (
+        np.hypot(cols - tip_x, rows - tip_y) < arm_width / 2
+    )
+    image[arm] = 45.0
+    image[arm & (np.abs(across) < arm_width / 8)] = 110.0  # the light stripe along it
+    noisy = cv2.GaussianBlur(image, (0, 0), 1.0) + np.random.default_rng(3).normal(0, 1.5, image.shape)
+    grey = np.clip(noisy, 0, 255).astype(np.uint8)
+    detection = detect_screen(np.repeat(grey[:, :, None], 3, axis=2))
+    assert detection.found
+    screen = np.array([[x0, y0], [x1 + 1, y0], [x1 + 1, y1 + 1], [x0, y1 + 1]], np.float64)
     corners = np.asarray(detection.corners_px)
     worst = min(float(np.abs(np.roll(corners, k, 0) - screen).max()) for k in range(4))
     assert worst < 1.5, corners

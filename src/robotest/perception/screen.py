@@ -1378,6 +1378,9 @@ def _edge_density(edges: GreyImage, quad: Quad) -> float:
     return float((edges[inside] > 0).mean()) if inside.any() else 0.0
 
 
+# |interior angle - 90 deg| of a rectangle photographed up to ~35 degrees off the camera's axis (the
+# bench's 12 degrees give at most 9)
+MAX_CORNER_DEVIATION_DEG = 15.0
 MAX_SCREEN_ASPECT = 2.6  # long side / short side: 21:9 phones are 2.33, and a tilt adds a little
 
 
@@ -1506,12 +1509,25 @@ def _plausible(quad: Quad, image_area: float, config: ScreenConfig) -> bool:
     area = polygon_area(quad)
     if not config.min_area_fraction * image_area <= area <= config.max_area_fraction * image_area:
         return False
-    if float(np.abs(_interior_angles_deg(quad) - 90).max()) > 35:
+    if float(np.abs(_interior_angles_deg(quad) - 90).max()) > MAX_CORNER_DEVIATION_DEG:
         return False
     sides = side_lengths(quad)
     across, along = sorted((float(sides[0] + sides[2]), float(sides[1] + sides[3])))
     # no display is that elongated: a screen grown across the desk to a decoy
     return along <= MAX_SCREEN_ASPECT * across
+
+
+def _completed(quad: Quad) -> list[Quad]:
+    """A quad with a corner no photographed rectangle has (pulled off by the arm across the screen):
+    each corner replaced by the one completing the parallelogram the other three span."""
+    if float(np.abs(_interior_angles_deg(quad) - 90).max()) <= MAX_CORNER_DEVIATION_DEG:
+        return []
+    out = []
+    for i in range(4):
+        completed = quad.copy()
+        completed[i] = quad[(i + 1) % 4] + quad[(i + 3) % 4] - quad[(i + 2) % 4]
+        out.append(completed)
+    return out
 
 
 def _contains(outer: Quad, inner: Quad) -> bool:
@@ -1603,6 +1619,14 @@ def detect_screen(
         if fit is not None and _bezel_inside(body, fit[2]):
             fits.append(fit)
     fits = [f for f in fits if f[0] > 0]
+    if not fits:
+        # the arm may have cut a corner off every candidate: the other three corners span the screen
+        fits = [
+            f
+            for _, cand in scored[:3]
+            for rough in _completed(cand.quad / scale)
+            if (f := judged(rough)) and f[0] > 0
+        ]
     old_settled: Quad | None = None
     if not fits:
         # no bezel around any candidate: the edge-settled best candidate, or a quad grown from it. A
@@ -1618,7 +1642,7 @@ def detect_screen(
                 settled_looks.append((look, score, on_edges))
         if settled_looks:
             _, score, old_settled = max(settled_looks, key=lambda sl: sl[0])
-            fits = [f for f in [judged(old_settled)] if f is not None and f[0] > 0]
+            fits = [f for r in (old_settled, *_completed(old_settled)) if (f := judged(r)) and f[0] > 0]
             settled = (score, old_settled)
     fits.sort(key=lambda f: -f[0])
     seed = fits[0][2] if fits else old_settled
@@ -1656,6 +1680,8 @@ def detect_screen(
         settled = (best_total, best_quad)
     elif settled is not None:
         settled = (settled[0], _to_body(value_f, settled[1], image_area, config))
+        if not _plausible(settled[1], image_area, config):
+            settled = None  # no screen has that shape (the arm cut a corner off): none is found
     if settled is None:
         return ScreenDetection.not_found(best_score)
     score, quad = settled
