@@ -105,19 +105,41 @@ def calibrate_layout(sim: SimRig, kind_prefix: str, seed: int) -> list[StationRe
             calibration = sim_rig.calibrate_sim_arm(sim, role, camera_calibration, limits)
         except CalibrationError as err:
             wall, arm_s = time.perf_counter() - start, (sim.clock.now_ns() - arm_start_ns) / 1e9
-            results.append(StationResult(f"{kind_prefix}{role}/{profile}", seed, attempts, True, wall, arm_s,
-                                         photos, [], 0, str(err)[:200]))
+            results.append(
+                StationResult(
+                    f"{kind_prefix}{role}/{profile}",
+                    seed,
+                    attempts,
+                    True,
+                    wall,
+                    arm_s,
+                    photos,
+                    [],
+                    0,
+                    str(err)[:200],
+                )
+            )
             continue
         finally:
             setattr(sim_rig, _COUNTED, original)
             camera.capture = capture  # type: ignore[method-assign]
         wall, arm_s = time.perf_counter() - start, (sim.clock.now_ns() - arm_start_ns) / 1e9
         errors, shallow = landing_errors(calibration.screen_map, sim.truth.station(role).panel_frame)
-        results.append(StationResult(f"{kind_prefix}{role}/{profile}", seed, attempts, False, wall, arm_s,
-                                     photos, errors, shallow))
+        results.append(
+            StationResult(
+                f"{kind_prefix}{role}/{profile}", seed, attempts, False, wall, arm_s, photos, errors, shallow
+            )
+        )
         placed.append(
-            Station(role, profile, camera, camera_calibration, calibration.screen_map, "calibrate-arm",
-                    body_margin_mm=load_profile(profile).bezel_mm)
+            Station(
+                role,
+                profile,
+                camera,
+                camera_calibration,
+                calibration.screen_map,
+                "calibrate-arm",
+                body_margin_mm=load_profile(profile).bezel_mm,
+            )
         )
     return results
 
@@ -175,26 +197,33 @@ def main() -> None:
             for r in calibrate_layout(sim, prefix, config.seed):
                 results.append(r)
                 worst = f"{max(r.errors_mm):.3f}" if r.errors_mm else "-"
-                print(f"{r.kind:28s} seed {r.seed:2d}: attempts {r.attempts} refused {r.refused!s:5s} "
-                      f"worst {worst} mm  wall {r.wall_s:5.1f} s arm {r.arm_s:5.1f} s photos {r.photos} "
-                      f"{r.reason}", flush=True)
+                print(
+                    f"{r.kind:28s} seed {r.seed:2d}: attempts {r.attempts} refused {r.refused!s:5s} "
+                    f"worst {worst} mm  wall {r.wall_s:5.1f} s arm {r.arm_s:5.1f} s photos {r.photos} "
+                    f"{r.reason}",
+                    flush=True,
+                )
     everything = [e for r in results for e in r.errors_mm]
-    emit({
-        "benchmark": "arm_calibration",
-        "targets_per_station": len(GRID) ** 2,
-        "limit_mm": LIMIT_MM,
-        "by_station": summarise(results),
-        "overall": {
-            "stations": len(results),
-            "refused": sum(r.refused for r in results),
-            "retried": sum(r.attempts > 1 for r in results),
-            "accepted_over_limit": sum(bool(r.errors_mm) and max(r.errors_mm) > LIMIT_MM for r in results),
-            "landing_max_mm": round(max(everything), 3) if everything else None,
-            "wall_s_total": round(sum(r.wall_s for r in results), 1),
-            "arm_time_s_total": round(sum(r.arm_s for r in results), 1),
-            "photos_total": sum(r.photos for r in results),
-        },
-    })
+    emit(
+        {
+            "benchmark": "arm_calibration",
+            "targets_per_station": len(GRID) ** 2,
+            "limit_mm": LIMIT_MM,
+            "by_station": summarise(results),
+            "overall": {
+                "stations": len(results),
+                "refused": sum(r.refused for r in results),
+                "retried": sum(r.attempts > 1 for r in results),
+                "accepted_over_limit": sum(
+                    bool(r.errors_mm) and max(r.errors_mm) > LIMIT_MM for r in results
+                ),
+                "landing_max_mm": round(max(everything), 3) if everything else None,
+                "wall_s_total": round(sum(r.wall_s for r in results), 1),
+                "arm_time_s_total": round(sum(r.arm_s for r in results), 1),
+                "photos_total": sum(r.photos for r in results),
+            },
+        }
+    )
 
 
 if __name__ == "__main__":

@@ -110,8 +110,15 @@ def _round_trips() -> dict[str, Any]:
 
 
 def main() -> None:
-    emit({"benchmark": "arm_motion", "seed": SEED, "motion": _motion_comparison(),
-          "driver_round_trip": _round_trips(), "round_trip_repeats": ROUND_TRIPS})
+    emit(
+        {
+            "benchmark": "arm_motion",
+            "seed": SEED,
+            "motion": _motion_comparison(),
+            "driver_round_trip": _round_trips(),
+            "round_trip_repeats": ROUND_TRIPS,
+        }
+    )
 
 
 if __name__ == "__main__":

@@ -597,9 +597,7 @@ def _judged(detection: ScreenDetection, truth: np.ndarray) -> tuple[str, float |
     worst = float(np.linalg.norm(corners - truth, axis=1).max())
     if worst <= FAILURE_PX:
         return "ok", worst
-    turned = min(
-        float(np.linalg.norm(np.roll(corners, k, 0) - truth, axis=1).max()) for k in range(1, 4)
-    )
+    turned = min(float(np.linalg.norm(np.roll(corners, k, 0) - truth, axis=1).max()) for k in range(1, 4))
     return ("wrong_side_up", turned) if turned <= FAILURE_PX else ("wrong_quadrilateral", worst)
 
 

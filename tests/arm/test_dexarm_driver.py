@@ -49,8 +49,12 @@ def test_unreachable_move_is_refused(emulator: DexArmEmulator) -> None:
 
 @pytest.mark.parametrize(
     ("fault", "message"),
-    [("silent", "no complete reply"), ("partial", "partial line"), ("garbage", "unreadable reply"),
-     ("error", "Printer halted")],
+    [
+        ("silent", "no complete reply"),
+        ("partial", "partial line"),
+        ("garbage", "unreadable reply"),
+        ("error", "Printer halted"),
+    ],
 )
 def test_bad_replies_are_clear_errors(emulator: DexArmEmulator, fault: str, message: str) -> None:
     with _driver(emulator, reply_timeout_s=0.2) as arm:

@@ -30,8 +30,11 @@ def emulator() -> Iterator[DobotEmulator]:
 
 
 def _driver(emulator: DobotEmulator, reply_timeout_s: float = 0.5) -> DobotDriver:
-    return DobotDriver(DobotConfig(port=emulator.port, reply_timeout_s=reply_timeout_s, motion_timeout_s=5.0,
-                                   poll_interval_s=0.005))
+    return DobotDriver(
+        DobotConfig(
+            port=emulator.port, reply_timeout_s=reply_timeout_s, motion_timeout_s=5.0, poll_interval_s=0.005
+        )
+    )
 
 
 def test_frame_layout_and_checksums() -> None:
@@ -66,8 +69,12 @@ def test_unreachable_target_raises_the_alarm(emulator: DobotEmulator) -> None:
 
 @pytest.mark.parametrize(
     ("fault", "message"),
-    [("silent", "expected 3 bytes, got 0"), ("partial", "no complete reply"), ("garbage", "garbage"),
-     ("wrong_sequence", "out of step")],
+    [
+        ("silent", "expected 3 bytes, got 0"),
+        ("partial", "no complete reply"),
+        ("garbage", "garbage"),
+        ("wrong_sequence", "out of step"),
+    ],
 )
 def test_bad_replies_are_clear_errors(emulator: DobotEmulator, fault: str, message: str) -> None:
     with _driver(emulator, reply_timeout_s=0.2) as arm:

@@ -50,12 +50,17 @@ def _ikpy_chain(geometry: ArmGeometry) -> Chain:
     links = [
         OriginLink(),
         URDFLink("yaw", np.array([0.0, 0.0, geometry.base_z_mm]), zero, rotation=np.array([0.0, 0.0, 1.0])),
-        URDFLink("shoulder", np.array([geometry.shoulder_offset_mm, 0.0, geometry.shoulder_height_mm]), zero,
-                 rotation=pitch_axis),
+        URDFLink(
+            "shoulder",
+            np.array([geometry.shoulder_offset_mm, 0.0, geometry.shoulder_height_mm]),
+            zero,
+            rotation=pitch_axis,
+        ),
         URDFLink("elbow", np.array([geometry.lower_arm_mm, 0.0, 0.0]), zero, rotation=pitch_axis),
         URDFLink("wrist", np.array([geometry.upper_arm_mm, 0.0, 0.0]), zero, rotation=pitch_axis),
-        URDFLink("tip", np.array([geometry.tool_front_mm, 0.0, -geometry.tool_drop_mm]), zero,
-                 joint_type="fixed"),
+        URDFLink(
+            "tip", np.array([geometry.tool_front_mm, 0.0, -geometry.tool_drop_mm]), zero, joint_type="fixed"
+        ),
     ]
     return Chain(links, active_links_mask=[False, True, True, True, True, False])
 

@@ -53,7 +53,9 @@ def test_a_user_backend_can_be_registered() -> None:
 def test_cli_emulate_prints_the_port_and_stops_on_ctrl_c() -> None:
     process = subprocess.Popen(
         [sys.executable, "-m", "robotest.cli", "arm", "emulate", "dobot", "--time-scale", "0.1"],
-        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
     )
     try:
         assert process.stdout is not None
@@ -70,6 +72,11 @@ def test_cli_emulate_prints_the_port_and_stops_on_ctrl_c() -> None:
 
 
 def test_cli_emulate_refuses_an_unknown_firmware() -> None:
-    result = subprocess.run([sys.executable, "-m", "robotest.cli", "arm", "emulate", "kuka"],
-                            capture_output=True, text=True, timeout=60, check=False)
+    result = subprocess.run(
+        [sys.executable, "-m", "robotest.cli", "arm", "emulate", "kuka"],
+        capture_output=True,
+        text=True,
+        timeout=60,
+        check=False,
+    )
     assert result.returncode == 1 and "no emulator for 'kuka'" in result.stderr

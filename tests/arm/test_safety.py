@@ -33,12 +33,19 @@ def _all_operations(placement: Placement) -> list[Motion]:
     mapping = placement.mapping()
     motions: list[Motion] = []
     for target in GRID:
-        motions += [click(mapping, PARAMS, target), double_click(mapping, PARAMS, target),
-                    long_click(mapping, PARAMS, target)]
+        motions += [
+            click(mapping, PARAMS, target),
+            double_click(mapping, PARAMS, target),
+            long_click(mapping, PARAMS, target),
+        ]
         mirrored = ScreenPoint(1.0 - target.x, 1.0 - target.y)
         motions.append(slide(mapping, PARAMS, target, mirrored))
-    motions += [scroll(mapping, PARAMS, "up"), scroll(mapping, PARAMS, "down"), back(mapping, PARAMS),
-                home(mapping, PARAMS)]
+    motions += [
+        scroll(mapping, PARAMS, "up"),
+        scroll(mapping, PARAMS, "down"),
+        back(mapping, PARAMS),
+        home(mapping, PARAMS),
+    ]
     keyboard = {c: ScreenPoint(0.05 + 0.09 * i, 0.75 + 0.05 * (i % 3)) for i, c in enumerate("abcdefghij")}
     motions += list(input_text(mapping, PARAMS, ScreenPoint(0.5, 0.2), "badge", keyboard.get))
     return motions
@@ -95,11 +102,17 @@ def test_refusals_name_the_waypoint_and_the_limit(placement: Placement) -> None:
         (_hand_written((bezel, True)), "waypoint 0", "outside every device's screen"),
         (_hand_written((on_screen, True), (bezel, True)), "waypoint 1", "outside every device's screen"),
         # Coming down at a slant from above the bezel onto the screen's edge crosses the body too low.
-        (_hand_written((bezel.with_z(glass + 10.0), False), (edge, True)),
-         "waypoint 1", "outside its screen area"),
+        (
+            _hand_written((bezel.with_z(glass + 10.0), False), (edge, True)),
+            "waypoint 1",
+            "outside its screen area",
+        ),
         (_hand_written((start.with_z(glass + 1.0), False)), "waypoint 0", "clearance outside a touch"),
-        (_hand_written((DeskPoint(150.0, 120.0, 30.0), False), (DeskPoint(150.0, 120.0, 1.0), False)),
-         "waypoint 1", "above the desk"),
+        (
+            _hand_written((DeskPoint(150.0, 120.0, 30.0), False), (DeskPoint(150.0, 120.0, 1.0), False)),
+            "waypoint 1",
+            "above the desk",
+        ),
         (Motion("fast", (Waypoint(start, 400.0, False),)), "waypoint 0", "speed"),
         (Motion("fast_touch", (Waypoint(on_screen, 200.0, True),)), "waypoint 0", "contact limit"),
     ]
@@ -116,8 +129,13 @@ def test_execute_refuses_before_anything_moves(placement: Placement) -> None:
     clock = SimClock()
     arm = SimArm(clock)
     # Legal first waypoints, then a press on the desk beside the device: nothing may move at all.
-    motion = Motion("tap_beside", (*click(mapping, PARAMS, ScreenPoint(0.5, 0.5)).waypoints,
-                                   Waypoint(DeskPoint(150.0, 110.0, 0.0), 50.0, True)))
+    motion = Motion(
+        "tap_beside",
+        (
+            *click(mapping, PARAMS, ScreenPoint(0.5, 0.5)).waypoints,
+            Waypoint(DeskPoint(150.0, 110.0, 0.0), 50.0, True),
+        ),
+    )
     before = clock.now_ns()
     with pytest.raises(SafetyError, match="waypoint 3"):
         execute(arm, motion, envelope)

@@ -10,8 +10,12 @@ from robotest.clock import NS_PER_MS, SimClock
 from robotest.errors import ArmError
 from robotest.geometry import DeskPoint
 
-TARGETS = [DeskPoint(200.0, 30.0, 20.0), DeskPoint(200.0, 30.0, 8.0), DeskPoint(200.0, 30.0, 20.0),
-           DeskPoint(250.0, -60.0, 20.0)]
+TARGETS = [
+    DeskPoint(200.0, 30.0, 20.0),
+    DeskPoint(200.0, 30.0, 8.0),
+    DeskPoint(200.0, 30.0, 20.0),
+    DeskPoint(250.0, -60.0, 20.0),
+]
 
 
 def _drive(arm: SimArm | GantryArm, clock: SimClock) -> list[int]:
@@ -37,13 +41,18 @@ def test_sim_arm_advances_the_clock_and_streams_samples() -> None:
     tip_at = dict(tips)
     for sample in joints:
         if sample.stamp_ns in tip_at:
-            assert forward(arm.geometry, JointAngles.from_tuple(sample.positions)).distance_to(
-                tip_at[sample.stamp_ns]) < 1e-6
+            assert (
+                forward(arm.geometry, JointAngles.from_tuple(sample.positions)).distance_to(
+                    tip_at[sample.stamp_ns]
+                )
+                < 1e-6
+            )
     # Each move ends exactly on its target, and the tip passes below the hover height during the press.
     assert min(t.z for _, t in tips) == pytest.approx(8.0)
     assert arm.position() == TARGETS[-1]
-    assert arm.travel_mm == pytest.approx(sum(a.distance_to(b) for a, b in zip(
-        [DeskPoint(180.0, 0.0, 80.0), *TARGETS], TARGETS, strict=False)))
+    assert arm.travel_mm == pytest.approx(
+        sum(a.distance_to(b) for a, b in zip([DeskPoint(180.0, 0.0, 80.0), *TARGETS], TARGETS, strict=False))
+    )
 
 
 def test_sim_arm_logs_the_commands_a_uarm_would_get() -> None:

@@ -36,7 +36,11 @@ def calibrated() -> Calibrated:
     sim = build_sim_rig(SimRigConfig(app="notes", dut="phone-regular", seed=11))
     glass = 8.0  # phone-regular's body thickness, from its profile
     result = calibrate_arm(
-        sim.arm, sim.cameras["dut"], calibrate_sim_camera(sim, "dut"), glass, SafetyEnvelope(),
+        sim.arm,
+        sim.cameras["dut"],
+        calibrate_sim_camera(sim, "dut"),
+        glass,
+        SafetyEnvelope(),
         screen_size_mm=SCREEN_MM,
     )
     samples = sim.arm.telemetry.drain_joint_samples()

@@ -51,7 +51,9 @@ class GantryGeometry:
 
     def check_reachable(self, point: DeskPoint) -> None:
         for axis, value, (low, high) in zip(
-            GANTRY_AXES, (point.x, point.y, point.z), (self.x_range_mm, self.y_range_mm, self.z_range_mm),
+            GANTRY_AXES,
+            (point.x, point.y, point.z),
+            (self.x_range_mm, self.y_range_mm, self.z_range_mm),
             strict=True,
         ):
             if not low <= value <= high:

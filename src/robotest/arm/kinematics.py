@@ -90,8 +90,12 @@ class ArmGeometry:
         for name in ("shoulder_height_mm", "shoulder_offset_mm", "tool_front_mm", "tool_drop_mm"):
             if getattr(self, name) < 0:
                 raise ConfigError(f"ArmGeometry.{name} must be >= 0 mm, got {getattr(self, name)}")
-        for name in ("yaw_limits_deg", "lower_arm_limits_deg", "upper_arm_limits_deg",
-                     "between_arms_limits_deg"):
+        for name in (
+            "yaw_limits_deg",
+            "lower_arm_limits_deg",
+            "upper_arm_limits_deg",
+            "between_arms_limits_deg",
+        ):
             low, high = getattr(self, name)
             if not low < high:
                 raise ConfigError(
@@ -150,8 +154,9 @@ def inverse(geometry: ArmGeometry, target: DeskPoint) -> JointAngles:
     la, lb = geometry.lower_arm_mm, geometry.upper_arm_mm
     span = math.hypot(forward, up)
     if span == 0.0:
-        raise ArmError(f"target {target} puts the wrist on the shoulder pivot; envelope: "
-                       f"{geometry.describe_envelope()}")
+        raise ArmError(
+            f"target {target} puts the wrist on the shoulder pivot; envelope: {geometry.describe_envelope()}"
+        )
     cos_at_shoulder = (la * la + span * span - lb * lb) / (2.0 * la * span)
     if not -1.0 <= cos_at_shoulder <= 1.0:
         raise ArmError(
@@ -191,8 +196,13 @@ def link_points(geometry: ArmGeometry, joints: JointAngles) -> list[DeskPoint]:
     # The tool is a rigid L: tool_front along its axis, then tool_drop perpendicular (down when level).
     tip_fwd = wrist_fwd + geometry.tool_front_mm * math.cos(tool) + geometry.tool_drop_mm * math.sin(tool)
     tip_z = wrist_z + geometry.tool_front_mm * math.sin(tool) - geometry.tool_drop_mm * math.cos(tool)
-    return [at(0.0, z0), at(shoulder_fwd, shoulder_z), at(elbow_fwd, elbow_z), at(wrist_fwd, wrist_z),
-            at(tip_fwd, tip_z)]
+    return [
+        at(0.0, z0),
+        at(shoulder_fwd, shoulder_z),
+        at(elbow_fwd, elbow_z),
+        at(wrist_fwd, wrist_z),
+        at(tip_fwd, tip_z),
+    ]
 
 
 def forward(geometry: ArmGeometry, joints: JointAngles) -> DeskPoint:

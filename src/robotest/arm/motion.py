@@ -123,8 +123,14 @@ class MotionParams:
         for name in ("hover_height_mm", "travel_speed_mm_s", "press_speed_mm_s", "drag_speed_mm_s"):
             if not getattr(self, name) > 0:
                 raise ConfigError(f"MotionParams.{name} must be > 0, got {getattr(self, name)}")
-        for name in ("touch_depth_mm", "double_tap_lift_mm", "tap_dwell_ms", "double_tap_gap_ms",
-                     "long_press_ms", "drag_hold_ms"):
+        for name in (
+            "touch_depth_mm",
+            "double_tap_lift_mm",
+            "tap_dwell_ms",
+            "double_tap_gap_ms",
+            "long_press_ms",
+            "drag_hold_ms",
+        ):
             if getattr(self, name) < 0:
                 raise ConfigError(f"MotionParams.{name} must be >= 0, got {getattr(self, name)}")
         if not self.double_tap_lift_mm <= self.hover_height_mm:

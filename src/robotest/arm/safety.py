@@ -88,8 +88,13 @@ class SafetyEnvelope:
                 raise ConfigError(
                     f"SafetyEnvelope.{name} must be (low, high) with low < high, got {(low, high)}"
                 )
-        for name in ("min_clearance_mm", "max_touch_depth_mm", "max_speed_mm_s", "max_contact_speed_mm_s",
-                     "check_step_mm"):
+        for name in (
+            "min_clearance_mm",
+            "max_touch_depth_mm",
+            "max_speed_mm_s",
+            "max_contact_speed_mm_s",
+            "check_step_mm",
+        ):
             if not getattr(self, name) > 0:
                 raise ConfigError(f"SafetyEnvelope.{name} must be > 0, got {getattr(self, name)}")
         names = [d.name for d in self.devices]
@@ -124,21 +129,27 @@ def _check_clearance(envelope: SafetyEnvelope, point: DeskPoint, touch_leg: bool
     below = [d for d in envelope.devices if d.over_body(point)]
     if not below:
         if point.z < envelope.min_clearance_mm:
-            return (f"the tip is {point.z:.2f} mm above the desk, under the "
-                    f"{envelope.min_clearance_mm:g} mm clearance")
+            return (
+                f"the tip is {point.z:.2f} mm above the desk, under the "
+                f"{envelope.min_clearance_mm:g} mm clearance"
+            )
         return None
     device = max(below, key=lambda d: d.glass_z_below(point))  # the highest surface under the tip
     height = point.z - device.glass_z_below(point)
     if height >= envelope.min_clearance_mm:
         return None
     if not touch_leg:
-        return (f"the tip is {height:.2f} mm above {device.name!r}, under the "
-                f"{envelope.min_clearance_mm:g} mm clearance outside a touch")
+        return (
+            f"the tip is {height:.2f} mm above {device.name!r}, under the "
+            f"{envelope.min_clearance_mm:g} mm clearance outside a touch"
+        )
     if not device.over_screen(point):
         return f"a touch leg comes down on {device.name!r} outside its screen area"
     if height < -envelope.max_touch_depth_mm:
-        return (f"the tip presses {-height:.2f} mm into {device.name!r}'s glass, deeper than "
-                f"{envelope.max_touch_depth_mm:g} mm")
+        return (
+            f"the tip presses {-height:.2f} mm into {device.name!r}'s glass, deeper than "
+            f"{envelope.max_touch_depth_mm:g} mm"
+        )
     return None
 
 
@@ -149,8 +160,10 @@ def _check_waypoint(envelope: SafetyEnvelope, waypoint: Waypoint) -> str | None:
         return f"speed {waypoint.speed_mm_s:g} mm/s outside 0..{envelope.max_speed_mm_s:g} mm/s"
     if waypoint.contact:
         if waypoint.speed_mm_s > envelope.max_contact_speed_mm_s:
-            return (f"touch-leg speed {waypoint.speed_mm_s:g} mm/s above the "
-                    f"{envelope.max_contact_speed_mm_s:g} mm/s contact limit")
+            return (
+                f"touch-leg speed {waypoint.speed_mm_s:g} mm/s above the "
+                f"{envelope.max_contact_speed_mm_s:g} mm/s contact limit"
+            )
         if not any(d.over_screen(waypoint.point) for d in envelope.devices):
             return "a contact waypoint outside every device's screen area"
     return None
@@ -169,13 +182,18 @@ def check(envelope: SafetyEnvelope, motion: Motion, start: DeskPoint) -> None:
         # The leg's start was checked as the previous leg's end, except the arm's own start.
         for step in range(0 if index == 0 else 1, steps + 1):
             u = step / steps
-            point = DeskPoint(previous.x + (waypoint.point.x - previous.x) * u,
-                              previous.y + (waypoint.point.y - previous.y) * u,
-                              previous.z + (waypoint.point.z - previous.z) * u)
+            point = DeskPoint(
+                previous.x + (waypoint.point.x - previous.x) * u,
+                previous.y + (waypoint.point.y - previous.y) * u,
+                previous.z + (waypoint.point.z - previous.z) * u,
+            )
             problem = _check_pose(envelope, point) or _check_clearance(envelope, point, touch_leg)
             if problem is not None:
-                where = (f"{motion.operation}: the arm's start {start}" if step == 0
-                         else f"{_describe(motion, index)}, on the leg to it at {point}")
+                where = (
+                    f"{motion.operation}: the arm's start {start}"
+                    if step == 0
+                    else f"{_describe(motion, index)}, on the leg to it at {point}"
+                )
                 raise SafetyError(f"{where}: {problem}; the motion was refused before moving")
         previous, previous_contact = waypoint.point, waypoint.contact
 

@@ -21,7 +21,10 @@ from robotest.geometry import DeskPoint, ScreenPoint
 Matrix3 = tuple[tuple[float, float, float], tuple[float, float, float], tuple[float, float, float]]
 
 SCREEN_CORNERS: tuple[ScreenPoint, ScreenPoint, ScreenPoint, ScreenPoint] = (
-    ScreenPoint(0.0, 0.0), ScreenPoint(1.0, 0.0), ScreenPoint(1.0, 1.0), ScreenPoint(0.0, 1.0)
+    ScreenPoint(0.0, 0.0),
+    ScreenPoint(1.0, 0.0),
+    ScreenPoint(1.0, 1.0),
+    ScreenPoint(0.0, 1.0),
 )
 
 
@@ -32,8 +35,11 @@ def _apply(h: Matrix3, x: float, y: float) -> tuple[float, float]:
 
 def _as_matrix(array: np.ndarray) -> Matrix3:
     rows = [tuple(float(v) for v in row) for row in array]
-    return ((rows[0][0], rows[0][1], rows[0][2]), (rows[1][0], rows[1][1], rows[1][2]),
-            (rows[2][0], rows[2][1], rows[2][2]))
+    return (
+        (rows[0][0], rows[0][1], rows[0][2]),
+        (rows[1][0], rows[1][1], rows[1][2]),
+        (rows[2][0], rows[2][1], rows[2][2]),
+    )
 
 
 @dataclass(frozen=True, slots=True)
@@ -87,9 +93,7 @@ class ScreenToDesk:
         return cls(_as_matrix(h / h[2, 2]), glass_z_mm)
 
     @classmethod
-    def from_corners(
-        cls, desk_corners: tuple[tuple[float, float], ...], glass_z_mm: float
-    ) -> ScreenToDesk:
+    def from_corners(cls, desk_corners: tuple[tuple[float, float], ...], glass_z_mm: float) -> ScreenToDesk:
         """From the desk XY of the screen's top-left, top-right, bottom-right, bottom-left corners."""
         if len(desk_corners) != 4:
             raise CalibrationError(f"from_corners needs the 4 screen corners, got {len(desk_corners)}")

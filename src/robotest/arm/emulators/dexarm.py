@@ -52,8 +52,12 @@ class DexArmEmulator(PtyEmulator):
             try:
                 self.arm.start_move(target, speed_mm_s)
             except ArmError:
-                self._reply([f"Error:target X{params.get('X', x):.2f} Y{params.get('Y', y):.2f} "
-                             f"Z{params.get('Z', z):.2f} is out of reach"])
+                self._reply(
+                    [
+                        f"Error:target X{params.get('X', x):.2f} Y{params.get('Y', y):.2f} "
+                        f"Z{params.get('Z', z):.2f} is out of reach"
+                    ]
+                )
                 return
             self._reply(["ok"])
         elif code == "M400":
@@ -62,8 +66,13 @@ class DexArmEmulator(PtyEmulator):
         elif code == "M114":
             x, y, z = desk_to_dexarm(self.arm.position(), 0.0)
             yaw, shoulder, elbow, _ = (v * 57.29577951308232 for v in self.arm.joints().as_tuple())
-            self._reply([f"X:{x:.2f} Y:{y:.2f} Z:{z:.2f} E:0.00",
-                         f"DEXARM Theta:A:{yaw:.2f} B:{shoulder:.2f} C:{elbow:.2f}", "ok"])
+            self._reply(
+                [
+                    f"X:{x:.2f} Y:{y:.2f} Z:{z:.2f} E:0.00",
+                    f"DEXARM Theta:A:{yaw:.2f} B:{shoulder:.2f} C:{elbow:.2f}",
+                    "ok",
+                ]
+            )
         elif code == "M1112":
             self.arm.start_move(self._home, 50.0)
             self._reply(["ok"])

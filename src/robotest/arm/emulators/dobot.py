@@ -21,8 +21,12 @@ from robotest.geometry import DeskPoint
 _ALARM_BYTES = 16
 _UNREACHABLE_ALARM = (0, 0x10)  # (byte, bit mask)
 _QUEUEABLE = {
-    DobotCommand.PTP_JOINT_PARAMS, DobotCommand.PTP_COORDINATE_PARAMS, DobotCommand.PTP_JUMP_PARAMS,
-    DobotCommand.PTP_COMMON_PARAMS, DobotCommand.SET_PTP_CMD, DobotCommand.SET_WAIT_CMD,
+    DobotCommand.PTP_JOINT_PARAMS,
+    DobotCommand.PTP_COORDINATE_PARAMS,
+    DobotCommand.PTP_JUMP_PARAMS,
+    DobotCommand.PTP_COMMON_PARAMS,
+    DobotCommand.SET_PTP_CMD,
+    DobotCommand.SET_WAIT_CMD,
     DobotCommand.SET_HOME_CMD,
 }
 
