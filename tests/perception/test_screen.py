@@ -172,8 +172,9 @@ def _phone_beside_the_arm(*, wood_grain: bool) -> tuple[np.ndarray, np.ndarray]:
     parked beside it on the desk, and the corners of the screen; ``wood_grain``: the desk is striped
     as wood is, edges everywhere, instead of bare."""
     rows, cols = np.mgrid[0:480, 0:720].astype(np.float32)
-    grain = 25.0 * np.sin((rows + 6.0 * np.sin(cols / 40.0)) * 2 * np.pi / 9.0) if wood_grain else 0.0
-    image = np.asarray(110.0 + grain + 0.0 * rows, np.float32)
+    image = np.full((480, 720), 110.0, np.float32)
+    if wood_grain:
+        image += 25.0 * np.sin((rows + 6.0 * np.sin(cols / 40.0)) * 2 * np.pi / 9.0)
     cv2.rectangle(image, (250, 90), (449, 449), 30.0, -1)
     x0, y0, x1, y1 = 258, 98, 441, 441
     cv2.rectangle(image, (x0, y0), (x1, y1), 225.0, -1)

@@ -126,6 +126,11 @@ def _interior_angles_deg(quad: Quad) -> NDArray[np.float64]:
     return np.asarray(np.degrees(np.arccos(np.clip(cos, -1, 1))), dtype=np.float64)
 
 
+def _off_square_deg(quad: Quad) -> float:
+    """How far the quad's worst corner is from a right angle."""
+    return float(np.abs(_interior_angles_deg(quad) - 90).max())
+
+
 def side_lengths(quad: Quad) -> NDArray[np.float64]:
     return np.asarray(np.linalg.norm(np.roll(quad, -1, axis=0) - quad, axis=1), dtype=np.float64)
 
@@ -322,7 +327,7 @@ def _closing_quads(
                 continue
             if not cv2.isContourConvex(quad.astype(np.float32).reshape(-1, 1, 2)):
                 continue
-            if float(np.abs(_interior_angles_deg(quad) - 90).max()) > 30:
+            if _off_square_deg(quad) > 30:
                 continue
             sides = [_perimeter_points(quad[k], quad[(k + 1) % 4]) for k in range(4)]
             followed = []
@@ -1509,7 +1514,7 @@ def _plausible(quad: Quad, image_area: float, config: ScreenConfig) -> bool:
     area = polygon_area(quad)
     if not config.min_area_fraction * image_area <= area <= config.max_area_fraction * image_area:
         return False
-    if float(np.abs(_interior_angles_deg(quad) - 90).max()) > MAX_CORNER_DEVIATION_DEG:
+    if _off_square_deg(quad) > MAX_CORNER_DEVIATION_DEG:
         return False
     sides = side_lengths(quad)
     across, along = sorted((float(sides[0] + sides[2]), float(sides[1] + sides[3])))
@@ -1520,7 +1525,7 @@ def _plausible(quad: Quad, image_area: float, config: ScreenConfig) -> bool:
 def _completed(quad: Quad) -> list[Quad]:
     """A quad with a corner no photographed rectangle has (pulled off by the arm across the screen):
     each corner replaced by the one completing the parallelogram the other three span."""
-    if float(np.abs(_interior_angles_deg(quad) - 90).max()) <= MAX_CORNER_DEVIATION_DEG:
+    if _off_square_deg(quad) <= MAX_CORNER_DEVIATION_DEG:
         return []
     out = []
     for i in range(4):
