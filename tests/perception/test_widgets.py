@@ -13,13 +13,17 @@ from robotest.perception.types import WidgetKind
 from robotest.perception.widgets import (
     WidgetConfig,
     WidgetExtractor,
+    _Raw,
     apply_nesting_rule,
     attach_captions,
+    attach_labels,
     containment,
     detect_non_text,
     group_list_rows,
+    guess_kind,
     ink_box,
     is_icon_glyph,
+    join_unread_text,
     merge_text_and_boxes,
     split_key_rows,
 )
@@ -182,6 +186,16 @@ def test_a_thin_icon_off_its_caption_s_centre_still_takes_it() -> None:
     assert [(f[0], f[2]) for f in out] == [(WidgetKind.BUTTON, "Playlists")]
 
 
+def test_a_small_icon_takes_a_caption_many_times_its_width() -> None:
+    # 960 x 566 px (an HMI's tab bar): an icon 18 px wide over "Overview", 95 px
+    w, h = 960, 566
+    icon = (WidgetKind.BUTTON, ScreenBox(114 / w, 505 / h, 132 / w, 525 / h), "", 1.0)
+    caption = (WidgetKind.TEXT, ScreenBox(74 / w, 538 / h, 169 / w, 554 / h), "Overview", 0.99)
+    assert [(f[0], f[2]) for f in attach_captions([icon, caption], w / h)] == [
+        (WidgetKind.BUTTON, "Overview")
+    ]
+
+
 def test_rows_of_a_list_are_one_widget_each() -> None:
     aspect = 540 / 1170
     found = []
@@ -198,6 +212,21 @@ def test_rows_of_a_list_are_one_widget_each() -> None:
     b = rows[1][1]
     assert (b.x0, b.y0, b.x1, b.y1) == pytest.approx((0.04, 0.38, 0.45, 0.408))
     assert out == [*rows, switch]
+
+
+def test_the_tabs_under_a_list_are_no_row_of_it() -> None:
+    aspect = 540 / 1170
+    found = []
+    for k, title in enumerate(("Apples", "Bread")):
+        y = 0.30 + 0.08 * k
+        found.append((WidgetKind.BUTTON, ScreenBox(0.04, y, 0.10, y + 0.028), "", 1.0))
+        found.append((WidgetKind.TEXT, ScreenBox(0.15, y, 0.45, y + 0.016), title, 0.95))
+    # the tab bar: the first tab (caption unread) in the icons' column, the next one beside it
+    home = (WidgetKind.BUTTON, ScreenBox(0.04, 0.88, 0.10, 0.915), "", 1.0)
+    cart = (WidgetKind.BUTTON, ScreenBox(0.30, 0.88, 0.36, 0.915), "Cart", 0.9)
+    out = group_list_rows([*found, home, cart], aspect)
+    assert [f[2] for f in out if f[0] is WidgetKind.LIST] == ["Apples", "Bread"]
+    assert home in out and cart in out
 
 
 def test_a_lone_icon_with_its_text_or_a_grid_of_icons_is_no_list() -> None:
@@ -236,15 +265,72 @@ def test_the_screen_edge_cuts_are_not_widgets() -> None:
     assert not any(b[0] >= 290 and b[1] >= 390 and b[3] <= 470 for b in boxes)
 
 
-def test_an_image_card_with_its_icon_is_a_widget_and_a_panel_of_widgets_is_not() -> None:
+def test_an_image_card_with_its_icon_is_one_widget_and_a_panel_of_widgets_is_none() -> None:
     size = (442, 960)
     card = [18, 107, 423, 232]  # 12 % of the screen
     star = [[196, 142, 247, 191], [200, 149, 242, 189]]  # the icon's outer and inner contours
     raws = merge_text_and_boxes([], np.array([card, *star], np.int64), size, WidgetConfig())
-    assert {r.box for r in raws} == {tuple(card), tuple(star[0])}
+    assert {r.box for r in raws} == {tuple(card)}  # the icon is the card's, as a tap on it is
     buttons = [[40, 120, 200, 160], [220, 120, 400, 160]]
     raws = merge_text_and_boxes([], np.array([card, *buttons], np.int64), size, WidgetConfig())
     assert {r.box for r in raws} == {tuple(b) for b in buttons}
+
+
+def test_the_pieces_of_a_line_the_ocr_could_not_read_are_one_text() -> None:
+    size = (440, 960)
+    words = [(30, 400, 80, 414), (86, 401, 110, 414), (116, 400, 170, 415)]  # a word's gap apart
+    icon = (220, 399, 236, 415)  # on the line, but far
+    heading = (30, 440, 60, 470)  # below, and taller
+    read = _Raw((30, 500, 170, 514), "Coffee beans", 0.95, False)
+    raws = [_Raw(b, "", 1.0, True) for b in [*words, icon, heading]] + [read]
+    out = join_unread_text(raws, size)
+    assert _Raw((30, 400, 170, 415), "", 1.0, False, unread=True) in out
+    assert {r.box for r in out} == {(30, 400, 170, 415), icon, heading, read.box}
+    screen = np.full((960, 440, 3), 235, np.uint8)
+    assert guess_kind(screen, out[-1], False) is WidgetKind.TEXT
+
+
+def test_a_front_camera_s_hole_is_no_widget_but_a_dark_round_button_is() -> None:
+    for page, bar in ((235, 250), (30, 45)):  # light and dark themes
+        screen = np.full((960, 440, 3), page, np.uint8)
+        screen[:45] = bar  # the status bar
+        cv2.circle(screen, (220, 22), 12, (5, 5, 5), -1, cv2.LINE_AA)  # the punch hole: unlit
+        cv2.circle(screen, (220, 930), 12, (40, 40, 40) if page > 128 else (200, 200, 200), -1, cv2.LINE_AA)
+        boxes = [tuple(int(v) for v in b) for b in detect_non_text(screen)]
+        assert not any(b[1] < 40 for b in boxes), page
+        assert any(abs((b[0] + b[2]) / 2 - 220) <= 2 and abs((b[1] + b[3]) / 2 - 930) <= 2 for b in boxes), (
+            page
+        )
+
+
+def test_a_slider_and_the_label_above_its_start_are_one_widget() -> None:
+    slider = (WidgetKind.SLIDER, ScreenBox(0.05, 0.300, 0.95, 0.315), "", 1.0)
+    label = (WidgetKind.TEXT, ScreenBox(0.06, 0.275, 0.30, 0.292), "Volume 50", 0.95)
+    title = (WidgetKind.TEXT, ScreenBox(0.05, 0.05, 0.30, 0.07), "Settings", 0.95)  # far above
+    other = (WidgetKind.SLIDER, ScreenBox(0.05, 0.500, 0.95, 0.515), "", 1.0)
+    caption = (WidgetKind.TEXT, ScreenBox(0.50, 0.475, 0.70, 0.492), "Bass", 0.95)  # not at its start
+    out = attach_labels([slider, label, title, other, caption])
+    assert (WidgetKind.SLIDER, ScreenBox(0.05, 0.275, 0.95, 0.315), "Volume 50", 0.95) in out
+    assert title in out and other in out and caption in out and len(out) == 4
+
+
+def test_a_checkbox_at_its_row_s_end_is_a_toggle() -> None:
+    screen = np.full((575, 960, 3), 240, np.uint8)
+    cv2.rectangle(screen, (880, 300), (912, 332), (90, 90, 90), 3)  # an empty checkbox, far right
+    box = _Raw((880, 300, 913, 333), "", 1.0, True)
+    row_label = np.array([[40, 306, 230, 327]])  # its label, at the row's start
+    assert guess_kind(screen, box, False, row_label) is WidgetKind.SWITCH
+    tab_caption = np.array([[700, 330, 800, 350]])  # on the row below: not its label
+    assert guess_kind(screen, box, False, tab_caption) is WidgetKind.BUTTON
+
+
+def test_a_speck_with_no_text_is_no_widget() -> None:
+    screen = np.full((960, 440, 3), 235, np.uint8)
+    cv2.rectangle(screen, (200, 500), (206, 506), (60, 60, 60), -1)  # 7 x 7 px: grain, not a widget
+    cv2.rectangle(screen, (40, 200), (200, 250), (80, 80, 80), -1)  # a button
+    widgets = WidgetExtractor(TextReader(backend=ScriptedBackend())).extract(screen).widgets
+    assert [w.kind for w in widgets] == [WidgetKind.BUTTON]
+    assert widgets[0].box.x0 == pytest.approx(40 / 440, abs=0.01)
 
 
 def test_the_arm_s_slanting_stripes_are_not_widgets() -> None:

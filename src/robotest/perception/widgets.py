@@ -30,6 +30,9 @@ class WidgetConfig:
     nest_threshold: float = 0.85  # the paper's threshold for replacing a nesting candidate
     max_area_fraction: float = 0.3  # candidates larger than this share of the screen are containers
     min_side_fraction: float = 0.012  # candidates thinner than this share of the screen width are noise
+    # a widget with no text read whose longer side is below this share of the screen's shorter side
+    # is noise (the camera's grain, a speck on the arm): too small to tap or to tell
+    min_widget_fraction: float = 0.022
     closing_px: int = 5
     container_fraction: float = 0.08  # parents larger than this keep their children as widgets
     reocr_changed_fraction: float = 0.45  # beyond this share of changed cells, re-read the whole screen
@@ -40,8 +43,14 @@ class WidgetConfig:
             raise PerceptionError(f"WidgetConfig.nest_threshold must be in (0, 1], got {self.nest_threshold}")
         if not 0 < self.max_area_fraction <= 1 or not 0 < self.container_fraction <= 1:
             raise PerceptionError("WidgetConfig: max_area_fraction and container_fraction must be in (0, 1]")
-        if not 0 <= self.min_side_fraction < 0.5 or self.closing_px < 1:
-            raise PerceptionError("WidgetConfig: min_side_fraction in [0, 0.5) and closing_px >= 1")
+        if (
+            not 0 <= self.min_side_fraction < 0.5
+            or not 0 <= self.min_widget_fraction < 0.5
+            or self.closing_px < 1
+        ):
+            raise PerceptionError(
+                "WidgetConfig: min_side_fraction and min_widget_fraction in [0, 0.5), closing_px >= 1"
+            )
         if not 0 < self.reocr_changed_fraction <= 1:
             raise PerceptionError("WidgetConfig.reocr_changed_fraction must be in (0, 1]")
         if self.remembered_frames < 1:
@@ -131,7 +140,39 @@ def detect_non_text(screen: BgrImage, config: WidgetConfig | None = None) -> Box
     )
     kept = np.flatnonzero(sides_ok & not_huge & ~full_width & ~cut)
     kept = kept[[not _long_slant(contours[int(i)]) for i in kept]]
+    unlit = float(np.percentile(grey[::2, ::2], 0.5))
+    kept = kept[[not _is_cutout(grey, boxes[int(i)], unlit) for i in kept]]
     return apply_nesting_rule(boxes[kept], config.nest_threshold)
+
+
+def _is_cutout(grey: NDArray[np.uint8], box: NDArray[np.int64], unlit: float) -> bool:
+    """A round blob as dark as the darkest of the screen, filled, on a brighter surround, by the
+    screen's top edge (or a side, on a landscape screen): the front camera's hole, where the display
+    lights nothing. Elsewhere such a blob may be a button (a navigation bar's dark home button).
+    ``unlit``: the screen's darkest grey level (a low percentile)."""
+    x0, y0, x1, y1 = (int(v) for v in box)
+    bw, bh = x1 - x0, y1 - y0
+    h, w = grey.shape
+    by_camera = y1 <= 0.08 * h or (w > h and (x1 <= 0.08 * w or x0 >= 0.92 * w))
+    if not by_camera or not 0.75 <= bw / max(bh, 1) <= 1.33 or min(bw, bh) < 6:
+        return False
+    ring = np.concatenate(
+        [
+            grey[max(0, y0 - 6) : max(0, y0 - 2), x0:x1].ravel(),
+            grey[y1 + 2 : y1 + 6, x0:x1].ravel(),
+            grey[y0:y1, max(0, x0 - 6) : max(0, x0 - 2)].ravel(),
+            grey[y0:y1, x1 + 2 : x1 + 6].ravel(),
+        ]
+    )
+    if ring.size == 0:
+        return False
+    patch = grey[y0:y1, x0:x1].astype(np.float64)
+    centre = float(np.median(patch[bh // 4 : bh - bh // 4, bw // 4 : bw - bw // 4]))
+    surround = float(np.median(ring))
+    if centre > unlit + 20 or surround - centre < 15:
+        return False
+    dark = float((patch < (centre + surround) / 2).mean())  # a disc fills pi/4 of its box
+    return 0.6 <= dark <= 0.92
 
 
 def _long_slant(contour: NDArray[np.integer[Any] | np.floating[Any]]) -> bool:
@@ -195,6 +236,7 @@ class _Raw:
     text: str
     confidence: float
     has_frame: bool  # a non-text outline/fill around it
+    unread: bool = False  # pieces of one line of text the OCR could not read, joined
 
 
 def _overlap_fraction(inner: NDArray[np.int64], outer: NDArray[np.int64]) -> NDArray[np.float64]:
@@ -263,11 +305,56 @@ def merge_text_and_boxes(
         holds = inside[:, ~is_part].sum(axis=1)
         if len(text_boxes):
             holds = holds + (_overlap_fraction(text_boxes, candidates) > 0.8).sum(axis=0)
-        container = (holds >= 2) & (cand_areas > config.container_fraction * w * h)
+        large = cand_areas > config.container_fraction * w * h
+        container = (holds >= 2) & large
+        # and what lies in a large box that is no container is part of that one widget (an image
+        # card's icon)
+        is_part |= (part_of & (large & ~container)[:, None]).any(axis=0)
         for box in candidates[~is_part & ~container]:
             x0, y0, x1, y1 = (int(v) for v in box)
             raws.append(_Raw((x0, y0, x1, y1), "", 1.0, True))
     return raws
+
+
+def join_unread_text(raws: list[_Raw], size: tuple[int, int]) -> list[_Raw]:
+    """Text the OCR could not read reaches the edge detector as pieces (a word or a few letters
+    each, where the gaps between them are wider than the closing): the pieces of one line, of one
+    height and a word's gap apart, are one text widget."""
+    w, h = size
+    max_height = 0.05 * min(w, h)
+    pieces = [i for i, r in enumerate(raws) if not r.text and 0 < r.box[3] - r.box[1] <= max_height]
+    pieces.sort(key=lambda i: raws[i].box[0])
+    group = {i: i for i in pieces}
+
+    def root(i: int) -> int:
+        while group[i] != i:
+            i = group[i]
+        return i
+
+    for k, i in enumerate(pieces):
+        a = raws[i].box
+        ha = a[3] - a[1]
+        for j in pieces[k + 1 :]:
+            b = raws[j].box
+            hb = b[3] - b[1]
+            gap = b[0] - a[2]
+            if gap > 0.8 * max(ha, hb):
+                continue
+            overlap = min(a[3], b[3]) - max(a[1], b[1])
+            if gap >= -2 and overlap >= 0.6 * min(ha, hb) and max(ha, hb) <= 2 * min(ha, hb):
+                group[root(j)] = root(i)
+    members: dict[int, list[int]] = {}
+    for i in pieces:
+        members.setdefault(root(i), []).append(i)
+    joined = {i for m in members.values() if len(m) > 1 for i in m}
+    out = [r for i, r in enumerate(raws) if i not in joined]
+    for m in members.values():
+        if len(m) > 1:
+            boxes = np.array([raws[i].box for i in m])
+            x0, y0 = (int(v) for v in boxes[:, :2].min(axis=0))
+            x1, y1 = (int(v) for v in boxes[:, 2:].max(axis=0))
+            out.append(_Raw((x0, y0, x1, y1), "", 1.0, False, unread=True))
+    return out
 
 
 # ---------------------------------------------------------------------------------------------- kinds
@@ -281,6 +368,8 @@ def guess_kind(screen: BgrImage, raw: _Raw, keyboard_rows: bool, labels: Boxes |
     aspect = bw / bh
     if keyboard_rows and raw.text and len(raw.text.strip()) <= 2 and bh < 0.09 * h:
         return WidgetKind.KEY
+    if raw.unread:
+        return WidgetKind.TEXT
     patch = screen[y0:y1, x0:x1]
     if patch.size == 0:
         return WidgetKind.TEXT if raw.text else WidgetKind.BUTTON
@@ -315,7 +404,12 @@ def guess_kind(screen: BgrImage, raw: _Raw, keyboard_rows: bool, labels: Boxes |
         return WidgetKind.SLIDER
     if 1.3 <= aspect <= 2.8 and 0.018 * h <= bh < 0.07 * h:
         return WidgetKind.SWITCH
-    if 0.8 <= aspect <= 1.25 and bw < 0.07 * w and _is_checkbox(patch) and _has_label_beside(raw.box, labels):
+    if (
+        0.8 <= aspect <= 1.25
+        and bw < 0.07 * w
+        and _is_checkbox(patch)
+        and _has_label_beside(raw.box, labels, w)
+    ):
         return WidgetKind.SWITCH
     if texture > 25 and bw * bh > 0.01 * w * h:
         return WidgetKind.IMAGE
@@ -324,15 +418,21 @@ def guess_kind(screen: BgrImage, raw: _Raw, keyboard_rows: bool, labels: Boxes |
     return WidgetKind.BUTTON
 
 
-def _has_label_beside(box: Box, labels: Boxes | None) -> bool:
-    """A checkbox sits on the row of its label, close to it; an icon usually does not."""
+def _has_label_beside(box: Box, labels: Boxes | None, width: int) -> bool:
+    """A checkbox sits on the row of its label: before it, close, or at the row's end, up to 3/4 of
+    the screen's ``width`` right of it (as attach_labels joins them); an icon usually does not."""
     if labels is None or len(labels) == 0:
         return False
     x0, y0, x1, y1 = box
     size = x1 - x0
     same_row = (np.minimum(labels[:, 3], y1) - np.maximum(labels[:, 1], y0)) > 0.5 * (y1 - y0)
-    near = (labels[:, 0] - x1 < 3 * size) & (x0 - labels[:, 2] < 3 * size)
-    return bool((same_row & near).any())
+    after = (labels[:, 0] >= x1) & (labels[:, 0] - x1 < 3 * size)
+    # far from it only on its very row: centred on each other (not the caption of the tab beside)
+    centred = (np.abs(labels[:, 1] + labels[:, 3] - y0 - y1) / 2 < 0.25 * (y1 - y0)) & (
+        (labels[:, 3] - labels[:, 1]) <= 2 * (y1 - y0)
+    )
+    before = (labels[:, 2] <= x0) & (x0 - labels[:, 2] < 0.75 * width) & centred
+    return bool((same_row & (after | before)).any())
 
 
 _SHAPE_GLYPHS = frozenset("□口○〇◯OoD0■●")
@@ -393,18 +493,17 @@ def attach_labels(
     found: list[tuple[WidgetKind, ScreenBox, str, float]],
 ) -> list[tuple[WidgetKind, ScreenBox, str, float]]:
     """A switch or checkbox and the text on its row, left of it, are one widget (a settings row):
-    tapping the row toggles it, and the label says what it toggles."""
+    tapping the row toggles it, and the label says what it toggles. So are a slider and the text
+    just above its start."""
     texts = [i for i, f in enumerate(found) if f[0] is WidgetKind.TEXT]
     used: set[int] = set()
     out: list[tuple[WidgetKind, ScreenBox, str, float]] = []
     for kind, box, text, confidence in found:
-        if kind is WidgetKind.SWITCH and not text:
-            best, best_gap = -1, 0.75  # labels sit within 3/4 of the screen width of their control
+        if kind in (WidgetKind.SWITCH, WidgetKind.SLIDER) and not text:
+            best, best_gap = -1, np.inf
             for i in texts:
-                label = found[i][1]
-                overlap = min(label.y1, box.y1) - max(label.y0, box.y0)
-                gap = box.x0 - label.x1
-                if i not in used and overlap > 0.5 * min(label.height, box.height) and 0 <= gap < best_gap:
+                gap = _label_gap(kind, box, found[i][1])
+                if i not in used and gap is not None and gap < best_gap:
                     best, best_gap = i, gap
             if best >= 0:
                 used.add(best)
@@ -419,6 +518,19 @@ def attach_labels(
                 continue
         out.append((kind, box, text, confidence))
     return [f for i, f in enumerate(out) if i not in used]  # out[i] stands for found[i]
+
+
+def _label_gap(kind: WidgetKind, control: ScreenBox, label: ScreenBox) -> float | None:
+    """How far ``label`` is from the switch or slider ``control`` it may name, None if it names
+    none: a switch's label is on its row, left of it within 3/4 of the screen's width; a slider's
+    is above its start, within a text height."""
+    if kind is WidgetKind.SWITCH:
+        overlap = min(label.y1, control.y1) - max(label.y0, control.y0)
+        gap = control.x0 - label.x1
+        return gap if overlap > 0.5 * min(label.height, control.height) and 0 <= gap < 0.75 else None
+    gap = control.y0 - label.y1
+    at_start = abs(label.x0 - control.x0) <= 0.04 and label.x1 <= control.x1  # 0.04 of the width
+    return gap if at_start and -0.5 * label.height <= gap < label.height else None
 
 
 def attach_captions(
@@ -441,7 +553,7 @@ def attach_captions(
             centred = abs((caption.x0 + caption.x1) - (icon.x0 + icon.x1)) / 2 <= 0.5 * size
             caption_like = (
                 caption.height <= 1.6 * icon.height
-                and caption.width <= 5 * icon.width
+                and caption.width <= 8 * icon.width
                 and (bool(c_text) or caption.width * screen_aspect > caption.height)
             )
             if -0.3 <= gap < best_gap and centred and caption_like:
@@ -494,7 +606,10 @@ def group_list_rows(
         for j in followers:
             box = found[j][1]
             on_row = min(box.y1, bottom) - max(box.y0, top) >= 0.8 * box.height
-            if j not in taken and on_row and box.height <= 1.5 * icon.height and icon.x0 <= box.x0 <= reach:
+            # a row's texts are lines, wider than tall (a title over its subtitle may be one box,
+            # up to twice the icon's height); a captioned icon beside it is a tab, not its text
+            line = box.width * screen_aspect > box.height and box.height <= 2.5 * icon.height
+            if j not in taken and on_row and line and icon.x0 <= box.x0 <= reach:
                 members.append(j)
                 reach = max(reach, box.x1 + size)
         # a text on the row, read or boxed as a line (wider than tall): not a grid of icons
@@ -611,15 +726,19 @@ class WidgetExtractor:
         lines, fraction = self._read_text(image, base)
         lines = split_key_rows([t for t in lines if not is_icon_glyph(t.text)], (w, h))
         boxes = detect_non_text(image, self.config)
-        raws = merge_text_and_boxes(lines, boxes, (w, h), self.config)
+        raws = join_unread_text(merge_text_and_boxes(lines, boxes, (w, h), self.config), (w, h))
         keyboard = _keyboard_present(lines, (w, h))
-        labels = np.array([t.box for t in lines], np.int64).reshape(-1, 4)
+        # a label is a word or more (a lone character may be an icon read as one)
+        words = [t.box for t in lines if sum(c.isalnum() for c in t.text) >= 2]
+        labels = np.array(words, np.int64).reshape(-1, 4)
         found = []
         for raw in raws:
             x0, y0, x1, y1 = raw.box if raw.has_frame or not raw.text else ink_box(image, raw.box)
             box = ScreenBox(max(0.0, x0 / w), max(0.0, y0 / h), min(1.0, x1 / w), min(1.0, y1 / h))
             found.append((guess_kind(image, raw, keyboard, labels), box, raw.text, raw.confidence))
         found = group_list_rows(attach_captions(attach_labels(found), w / h), w / h)
+        smallest = self.config.min_widget_fraction * min(w, h)
+        found = [f for f in found if f[2] or max(f[1].width * w, f[1].height * h) >= smallest]
         found.sort(key=lambda f: (round(f[1].y0, 3), f[1].x0))
         previous = base[0].extraction.widgets if base is not None else ()
         result = Extraction(assign_ids(found, previous), tuple(lines), fraction)
