@@ -333,6 +333,27 @@ def test_a_speck_with_no_text_is_no_widget() -> None:
     assert widgets[0].box.x0 == pytest.approx(40 / 440, abs=0.01)
 
 
+def test_a_divider_is_no_widget_but_a_slider_and_an_unread_line_are() -> None:
+    screen = np.full((960, 440, 3), 235, np.uint8)
+    cv2.line(screen, (20, 400), (420, 400), (190, 190, 190), 2)  # a list's divider
+    cv2.line(screen, (40, 600), (400, 600), (120, 120, 120), 4)  # a slider's track ...
+    cv2.circle(screen, (150, 600), 10, (120, 60, 40), -1)  # ... and knob
+    cv2.putText(screen, "Signed in as guest", (40, 300), cv2.FONT_HERSHEY_SIMPLEX, 0.5, (90, 90, 90), 1)
+    blurred = np.asarray(cv2.GaussianBlur(screen, (5, 5), 0), np.uint8)
+    widgets = WidgetExtractor(TextReader(backend=ScriptedBackend())).extract(blurred).widgets
+    rows = sorted(round((w.box.y0 + w.box.y1) / 2 * 960) for w in widgets)
+    assert len(rows) == 2 and abs(rows[0] - 296) <= 4 and abs(rows[1] - 600) <= 4
+
+
+def test_a_small_icon_on_a_landscape_screen_is_found() -> None:
+    # 960 x 575 px (an HMI): the app bar's back arrow is 16 x 10 px
+    screen = np.full((575, 960, 3), 240, np.uint8)
+    screen[:50] = (181, 81, 63)
+    cv2.rectangle(screen, (20, 20), (35, 29), (255, 255, 255), -1)
+    boxes = [tuple(int(v) for v in b) for b in detect_non_text(screen)]
+    assert any(abs(b[0] - 20) <= 2 and abs(b[1] - 20) <= 2 and b[3] <= 32 for b in boxes)
+
+
 def test_the_arm_s_slanting_stripes_are_not_widgets() -> None:
     screen = np.full((960, 440, 3), 235, np.uint8)
     stripe = np.array([[100, 700], [130, 715], [330, 315], [300, 300]], np.int32)  # 27 deg off vertical

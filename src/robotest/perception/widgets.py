@@ -29,7 +29,7 @@ Boxes = NDArray[np.int64]  # N x 4: x0, y0, x1, y1 (exclusive) in screen px
 class WidgetConfig:
     nest_threshold: float = 0.85  # the paper's threshold for replacing a nesting candidate
     max_area_fraction: float = 0.3  # candidates larger than this share of the screen are containers
-    min_side_fraction: float = 0.012  # candidates thinner than this share of the screen width are noise
+    min_side_fraction: float = 0.012  # candidates thinner than this share of the shorter side are noise
     # a widget with no text read whose longer side is below this share of the screen's shorter side
     # is noise (the camera's grain, a speck on the arm): too small to tap or to tell
     min_widget_fraction: float = 0.022
@@ -122,7 +122,7 @@ def detect_non_text(screen: BgrImage, config: WidgetConfig | None = None) -> Box
         return np.zeros((0, 4), np.int64)
     rects = np.array([cv2.boundingRect(c) for c in contours], np.int64)
     boxes = np.column_stack([rects[:, 0], rects[:, 1], rects[:, 0] + rects[:, 2], rects[:, 1] + rects[:, 3]])
-    min_side = max(3, round(config.min_side_fraction * w))
+    min_side = max(3, round(config.min_side_fraction * min(w, h)))
     sides_ok = (rects[:, 2] >= min_side) & (rects[:, 3] >= min_side)
     # edges of the screen border itself (and near-full-screen panels) are not widgets
     not_huge = box_areas(boxes) <= config.max_area_fraction * w * h
@@ -173,6 +173,23 @@ def _is_cutout(grey: NDArray[np.uint8], box: NDArray[np.int64], unlit: float) ->
         return False
     dark = float((patch < (centre + surround) / 2).mean())  # a disc fills pi/4 of its box
     return 0.6 <= dark <= 0.92
+
+
+def is_hairline(grey: NDArray[np.uint8], box: Box) -> bool:
+    """A long, thin, level line the same all along (a list's divider, a card's or a bar's edge), not
+    a widget: text or a slider's knob make its columns differ. Its pieces may have been joined as
+    an unread text (see join_unread_text)."""
+    x0, y0, x1, y1 = box
+    if x1 - x0 < 6 * (y1 - y0) or y1 - y0 > 0.025 * min(grey.shape):
+        return False
+    margin = (x1 - x0) // 10  # its ends may round off
+    patch = grey[y0:y1, x0 + margin : x1 - margin].astype(np.float64)
+    rows = patch.mean(axis=1)
+    contrast = float(rows.max() - rows.min())
+    if contrast < 1:
+        return True
+    columns = patch.mean(axis=0)
+    return float(np.percentile(columns, 95) - np.percentile(columns, 5)) < 0.4 * contrast
 
 
 def _long_slant(contour: NDArray[np.integer[Any] | np.floating[Any]]) -> bool:
@@ -727,6 +744,8 @@ class WidgetExtractor:
         lines = split_key_rows([t for t in lines if not is_icon_glyph(t.text)], (w, h))
         boxes = detect_non_text(image, self.config)
         raws = join_unread_text(merge_text_and_boxes(lines, boxes, (w, h), self.config), (w, h))
+        grey = np.asarray(cv2.cvtColor(image, cv2.COLOR_BGR2GRAY), np.uint8)
+        raws = [r for r in raws if r.text or not is_hairline(grey, r.box)]
         keyboard = _keyboard_present(lines, (w, h))
         # a label is a word or more (a lone character may be an icon read as one)
         words = [t.box for t in lines if sum(c.isalnum() for c in t.text) >= 2]
