@@ -2,10 +2,11 @@
 
 Photos span every bundled device and app, both themes, random poses (any yaw, camera tilt up to 12°),
 lens distortion, webcam degradations, and the arm's stylus hovering over the screen in a third of
-them. Reports screen corner error (mean/p95, px at 1280x720), detection failures, widget
-precision/recall at IoU >= 0.5, OCR word recall, comparator accuracy on photo pairs (unchanged, one
-word changed, a dialog opened, another screen), and a Zhang calibration check against the true lens;
-the paper's XiUOS figures are printed beside them.
+them; two thirds show the app after one or two taps, photographed once it has finished reacting.
+Reports screen corner error (mean/p95, px at 1280x720), detection failures, widget precision/recall
+at IoU >= 0.5, OCR word recall, comparator accuracy on photo pairs (unchanged, one word changed, a
+dialog opened, another screen), and a Zhang calibration check against the true lens; the paper's
+XiUOS figures are printed beside them.
 
 Perception runs with the camera's true intrinsics (the calibration check below measures how close a
 chessboard calibration gets to them); the photo itself is only ever seen as pixels.
@@ -72,6 +73,7 @@ APPS = ("banking", "city", "diet", "hmi", "music", "notes", "settings", "shoppin
 DEVICES = ("hmi-7in-framed", "hmi-7in", "phone-notch", "phone-punch-hole", "phone-regular")
 FAILURE_PX = 10.0  # a detection whose worst corner is further off than this counts as a failure
 HIDDEN_FRACTION = 0.5  # a truth widget with at least this share of its box under the arm is not seen
+SETTLE_LIMIT_NS = 10_000_000_000  # a tapped app still changing after this (frozen) is photographed as is
 LEGIBLE_INK_PX = 8.0  # text whose ink (ascender to descender) is shorter than this in the photo
 _WORD = re.compile(r"[A-Za-z0-9]+")
 
@@ -133,6 +135,16 @@ def tap_random_widget(rig: SimRig, rng: np.random.Generator) -> None:
     rig.clock.advance_ns(1_500_000_000)
 
 
+def wait_until_settled(rig: SimRig) -> None:
+    """Let the app finish reacting to the taps. A slow device (the HMIs: 0.9 s median latency, then
+    a 0.5 s cross-fade) may still be changing screens 1.5 s after one; photographed then, it shows two
+    screens at once, and its truth (the new one) is not what it shows."""
+    waited = 0
+    while not rig.settled("dut") and waited < SETTLE_LIMIT_NS:
+        rig.clock.advance_ns(100_000_000)
+        waited += 100_000_000
+
+
 @dataclass
 class Sample:
     index: int
@@ -153,6 +165,7 @@ def make_sample(index: int, seed: int, rng: np.random.Generator) -> Sample:
         for _ in range(index % 3):
             tap_random_widget(rig, rng)
         occluded = index % 3 == 1 and hover_stylus(rig, rng)
+        wait_until_settled(rig)
         photo = rig.cameras["dut"].capture().image
         truth = rig.truth.station("dut")
         panel_image = rig.truth.panel_image("dut").copy()

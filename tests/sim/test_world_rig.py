@@ -80,6 +80,21 @@ def test_the_monkey_door_reaches_the_device_without_the_arm() -> None:
             rig.monkey_injector("ref")
 
 
+def test_a_slow_device_is_not_settled_until_its_reaction_and_cross_fade_are_over() -> None:
+    with build_sim_rig(SimRigConfig(app="settings", dut="hmi-7in", seed=1)) as rig:
+        rig.clock.advance_ns(2_000_000_000)
+        assert rig.settled("dut")
+        start = rig.truth.panel("dut").screen_id
+        button = next(w for w in rig.truth.panel("dut").widgets if w.operable and w.touchable)
+        x0, y0, x1, y1 = button.box_px
+        rig.monkey_injector("dut").gesture("tap", (x0 + x1) / 2, (y0 + y1) / 2)
+        assert not rig.settled("dut")  # at least 0.1 s of latency, then 0.5 s of cross-fade
+        rig.clock.advance_ns(10_000_000_000)
+        assert rig.settled("dut") and rig.truth.panel("dut").screen_id != start
+        with pytest.raises(ConfigError, match="'ref' has no device"):
+            rig.settled("ref")
+
+
 def test_the_arm_mask_is_empty_with_the_arm_swung_aside_and_covers_the_stylus_over_the_screen() -> None:
     with build_sim_rig(SimRigConfig(app="settings", seed=1)) as rig:  # the phone lies at +y of the base
         truth = rig.truth.station("dut")

@@ -168,6 +168,14 @@ class SimRig:
         photos: a dialog over a screen, a value changed). Exploration must never call this."""
         self._sim_device(role).show_state(state)
 
+    def settled(self, role: str) -> bool:
+        """EVALUATION/TOOLING ONLY: ``role``'s app has finished reacting by the clock's time (no
+        reaction pending, no animation running), so a photo now shows the one screen its truth
+        describes, not a cross-fade of two."""
+        device = self._sim_device(role)
+        device.advance_to(self.clock.now_ns())
+        return device.settled
+
     def _sim_device(self, role: str) -> SimDevice:
         device = self._devices.get(role)
         if not isinstance(device, SimDevice):
