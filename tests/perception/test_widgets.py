@@ -367,12 +367,20 @@ def test_the_arm_s_slanting_stripes_are_not_widgets() -> None:
 
 
 def test_a_faint_outline_on_a_dark_theme_is_found() -> None:
-    # a webcam's photo of a dark theme: an input field's outline 12 levels above the page
+    # a webcam's photo of a dark theme: an input field's outline 12 levels above the page is still
+    # a candidate (Canny's thresholds follow the screen's contrast) ...
     screen = np.full((960, 440, 3), 28, np.uint8)
     cv2.rectangle(screen, (30, 300), (410, 350), (40, 40, 40), 2)
     cv2.putText(screen, "Log in", (40, 120), cv2.FONT_HERSHEY_SIMPLEX, 1.0, (160, 160, 160), 2)
     boxes = detect_non_text(screen)
     assert any(abs(int(b[0]) - 30) <= 3 and abs(int(b[3]) - 351) <= 3 for b in boxes)
+    # ... and one 30 levels above it (the bench's dark photos: 35 and up) a widget; a smudge 10 levels
+    # off the page (noise, shading) none
+    cv2.rectangle(screen, (30, 300), (410, 350), (58, 58, 58), 2)
+    cv2.rectangle(screen, (60, 600), (200, 640), (38, 38, 38), -1)
+    widgets = WidgetExtractor(TextReader(backend=ScriptedBackend())).extract(screen).widgets
+    rows = sorted(round(w.box.y1 * 960) for w in widgets)
+    assert any(abs(y - 351) <= 3 for y in rows) and not any(590 < y < 650 for y in rows)
 
 
 def test_icon_glyphs_are_not_text() -> None:
@@ -382,5 +390,7 @@ def test_icon_glyphs_are_not_text() -> None:
 def test_config_is_validated() -> None:
     with pytest.raises(PerceptionError, match="nest_threshold"):
         WidgetConfig(nest_threshold=0.0)
+    with pytest.raises(PerceptionError, match="min_contrast"):
+        WidgetConfig(min_contrast=-1.0)
     with pytest.raises(PerceptionError, match="remembered_frames"):
         WidgetConfig(remembered_frames=0)

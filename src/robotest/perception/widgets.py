@@ -33,6 +33,10 @@ class WidgetConfig:
     # a widget with no text read whose longer side is below this share of the screen's shorter side
     # is noise (the camera's grain, a speck on the arm): too small to tap or to tell
     min_widget_fraction: float = 0.022
+    # grey levels by which some of a widget with no text read stands out of its surround (see
+    # _faint): UI outlines and fills stand out by far more; on the accuracy bench's photos no widget
+    # is lost below 30, and the camera's noise and shading (what this drops) stay under it
+    min_contrast: float = 24.0
     closing_px: int = 5
     container_fraction: float = 0.08  # parents larger than this keep their children as widgets
     reocr_changed_fraction: float = 0.45  # beyond this share of changed cells, re-read the whole screen
@@ -51,6 +55,8 @@ class WidgetConfig:
             raise PerceptionError(
                 "WidgetConfig: min_side_fraction and min_widget_fraction in [0, 0.5), closing_px >= 1"
             )
+        if not 0 <= self.min_contrast <= 255:
+            raise PerceptionError(f"WidgetConfig.min_contrast must be in 0..255, got {self.min_contrast}")
         if not 0 < self.reocr_changed_fraction <= 1:
             raise PerceptionError("WidgetConfig.reocr_changed_fraction must be in (0, 1]")
         if self.remembered_frames < 1:
@@ -745,7 +751,7 @@ class WidgetExtractor:
         boxes = detect_non_text(image, self.config)
         raws = join_unread_text(merge_text_and_boxes(lines, boxes, (w, h), self.config), (w, h))
         grey = np.asarray(cv2.cvtColor(image, cv2.COLOR_BGR2GRAY), np.uint8)
-        raws = [r for r in raws if r.text or not is_hairline(grey, r.box)]
+        raws = [r for r in raws if r.text or not (is_hairline(grey, r.box) or self._faint(grey, r.box))]
         keyboard = _keyboard_present(lines, (w, h))
         # a label is a word or more (a lone character may be an icon read as one)
         words = [t.box for t in lines if sum(c.isalnum() for c in t.text) >= 2]
@@ -764,6 +770,26 @@ class WidgetExtractor:
         # a frame read from a remembered one supersedes it: the memory keeps distinct screens
         self._remember(_Remembered(image, result), base[0] if base is not None and fraction < 1.0 else None)
         return result
+
+    def _faint(self, grey: NDArray[np.uint8], box: Box) -> bool:
+        """What hardly stands out of what is around it (the camera's noise in a dark theme, shading
+        on the arm): under 2 % of the box and its rim (an outline's contour may be its inner edge)
+        differ from the surround beyond by ``min_contrast``."""
+        h, w = grey.shape
+        x0, y0, x1, y1 = max(0, box[0] - 2), max(0, box[1] - 2), min(w, box[2] + 2), min(h, box[3] + 2)
+        ring = np.concatenate(
+            [
+                grey[max(0, y0 - 5) : max(0, y0 - 1), x0:x1].ravel(),
+                grey[y1 + 1 : y1 + 5, x0:x1].ravel(),
+                grey[y0:y1, max(0, x0 - 5) : max(0, x0 - 1)].ravel(),
+                grey[y0:y1, x1 + 1 : x1 + 5].ravel(),
+            ]
+        )
+        if y1 <= y0 or x1 <= x0 or ring.size == 0:
+            return False
+        around = int(np.median(ring))
+        differs = np.abs(grey[y0:y1, x0:x1].astype(np.int16) - around) >= self.config.min_contrast
+        return float(differs.mean()) < 0.02
 
     def _most_similar(self, image: BgrImage) -> tuple[_Remembered, NDArray[np.bool_]] | None:
         """The remembered frame of this size with the fewest changed cells, and those cells."""
