@@ -196,6 +196,15 @@ def test_a_small_icon_takes_a_caption_many_times_its_width() -> None:
     ]
 
 
+def test_the_next_icon_of_a_list_s_column_is_no_caption() -> None:
+    # 960 x 570 px (an HMI's list): a gear 24 x 26 px, a star 18 x 18 px below it; an unread
+    # caption is a line, wider than tall
+    w, h = 960, 570
+    gear = (WidgetKind.BUTTON, ScreenBox(20 / w, 257 / h, 44 / w, 283 / h), "", 1.0)
+    star = (WidgetKind.BUTTON, ScreenBox(23 / w, 304 / h, 41 / w, 322 / h), "", 1.0)
+    assert attach_captions([gear, star], w / h) == [gear, star]
+
+
 def test_rows_of_a_list_are_one_widget_each() -> None:
     aspect = 540 / 1170
     found = []

@@ -577,7 +577,7 @@ def attach_captions(
             caption_like = (
                 caption.height <= 1.6 * icon.height
                 and caption.width <= 8 * icon.width
-                and (bool(c_text) or caption.width * screen_aspect > caption.height)
+                and (bool(c_text) or caption.width * screen_aspect > 1.5 * caption.height)
             )
             if -0.3 <= gap < best_gap and centred and caption_like:
                 best, best_gap = j, gap
