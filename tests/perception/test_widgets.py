@@ -267,11 +267,14 @@ def test_the_screen_edge_cuts_are_not_widgets() -> None:
     cv2.rectangle(screen, (300, 400), (439, 460), (60, 60, 60), -1)  # something reaching in from the edge
     cv2.rectangle(screen, (22, 600), (439, 660), (80, 80, 80), -1)  # a button whose end the housing covers
     cv2.rectangle(screen, (40, 200), (140, 260), (80, 80, 80), -1)  # an ordinary button
-    boxes = {tuple(int(v) for v in b) for b in detect_non_text(screen)}
-    assert any(b[0] <= 23 and b[1] <= 601 and b[2] >= 439 and b[3] >= 660 for b in boxes)
-    assert any(abs(b[0] - 40) <= 2 and abs(b[1] - 200) <= 2 for b in boxes)
-    assert not any(b[2] <= 30 and b[3] <= 30 for b in boxes)
-    assert not any(b[0] >= 290 and b[1] >= 390 and b[3] <= 470 for b in boxes)
+    bezel = screen.copy()
+    cv2.rectangle(bezel, (0, 0), (439, 959), (20, 20, 20), 2)  # its outline in the outermost pixels
+    for photo in (screen, bezel):
+        boxes = {tuple(int(v) for v in b) for b in detect_non_text(photo)}
+        assert any(b[0] <= 23 and b[1] <= 601 and b[2] >= 439 and b[3] >= 660 for b in boxes)
+        assert any(abs(b[0] - 40) <= 2 and abs(b[1] - 200) <= 2 for b in boxes)
+        assert not any(b[2] <= 30 and b[3] <= 30 for b in boxes)
+        assert not any(b[0] >= 290 and b[1] >= 390 and b[3] <= 470 for b in boxes)
 
 
 def test_an_image_card_with_its_icon_is_one_widget_and_a_panel_of_widgets_is_none() -> None:

@@ -121,6 +121,13 @@ def detect_non_text(screen: BgrImage, config: WidgetConfig | None = None) -> Box
     grey = np.asarray(cv2.GaussianBlur(cv2.cvtColor(image, cv2.COLOR_BGR2GRAY), (3, 3), 0), np.uint8)
     high = _edge_threshold(grey)
     edges = cv2.Canny(grey, high / 3, high)
+    # a rectified screen's outermost pixels may show its bezel: that outline would join every widget
+    # the screen's edge cuts (a button under the housing) into one contour around the screen
+    edge = 3
+    edges[:edge] = 0
+    edges[-edge:] = 0
+    edges[:, :edge] = 0
+    edges[:, -edge:] = 0
     kernel = np.ones((config.closing_px, config.closing_px), np.uint8)
     closed = cv2.morphologyEx(edges, cv2.MORPH_CLOSE, kernel)
     contours, _ = cv2.findContours(closed, cv2.RETR_LIST, cv2.CHAIN_APPROX_SIMPLE)
@@ -128,6 +135,11 @@ def detect_non_text(screen: BgrImage, config: WidgetConfig | None = None) -> Box
         return np.zeros((0, 4), np.int64)
     rects = np.array([cv2.boundingRect(c) for c in contours], np.int64)
     boxes = np.column_stack([rects[:, 0], rects[:, 1], rects[:, 0] + rects[:, 2], rects[:, 1] + rects[:, 3]])
+    # what reaches the band left out reaches the screen's edge
+    reach = edge + 1
+    boxes[:, :2] = np.where(boxes[:, :2] <= reach, 0, boxes[:, :2])
+    boxes[:, 2] = np.where(boxes[:, 2] >= w - reach, w, boxes[:, 2])
+    boxes[:, 3] = np.where(boxes[:, 3] >= h - reach, h, boxes[:, 3])
     min_side = max(3, round(config.min_side_fraction * min(w, h)))
     sides_ok = (rects[:, 2] >= min_side) & (rects[:, 3] >= min_side)
     # edges of the screen border itself (and near-full-screen panels) are not widgets
@@ -137,7 +149,6 @@ def detect_non_text(screen: BgrImage, config: WidgetConfig | None = None) -> Box
     full_width = (x0 <= 0.02 * w) & (x1 >= 0.98 * w)
     # what the screen's edge cuts (a rounded corner, the arm reaching in) is no widget, unless it
     # reaches past the middle (a button the housing covers the end of)
-    edge = 3  # px: a rectified screen's outermost pixels may show its bezel
     cut = (
         ((x0 <= edge) & (x1 < w / 2))
         | ((x1 >= w - edge) & (x0 > w / 2))
