@@ -223,6 +223,20 @@ def test_rows_of_a_list_are_one_widget_each() -> None:
     assert out == [*rows, switch]
 
 
+def test_short_subtitles_boxed_alike_are_their_rows_texts() -> None:
+    # 438 x 960 px: each row's price ("$39") is a squat blob, and the prices stack like icons
+    w, h = 438, 960
+    found = []
+    for k, title in enumerate(("Desk lamp", "Notebook", "Water bottle")):
+        y = 629 + 80 * k
+        found.append((WidgetKind.BUTTON, ScreenBox(14 / w, y / h, 51 / w, (y + 36) / h), "", 1.0))
+        found.append((WidgetKind.TEXT, ScreenBox(65 / w, y / h, 172 / w, (y + 20) / h), title, 0.99))
+        found.append((WidgetKind.SWITCH, ScreenBox(65 / w, (y + 27) / h, 97 / w, (y + 46) / h), "", 1.0))
+    out = group_list_rows(found, w / h)
+    assert [f[2] for f in out] == ["Desk lamp", "Notebook", "Water bottle"]
+    assert all(f[0] is WidgetKind.LIST and f[1].y1 * h == pytest.approx(f[1].y0 * h + 46) for f in out)
+
+
 def test_the_tabs_under_a_list_are_no_row_of_it() -> None:
     aspect = 540 / 1170
     found = []

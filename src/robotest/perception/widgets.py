@@ -624,14 +624,19 @@ def group_list_rows(
         aligned = abs(a.center.x - b.center.x) <= 0.5 * a.width
         return aligned and 0.7 <= b.height / a.height <= 1.43 and (b.y0 >= a.y1 or a.y0 >= b.y1)
 
+    def right_of(a: ScreenBox, b: ScreenBox) -> bool:
+        return a.x0 >= b.x1 and min(a.y1, b.y1) - max(a.y0, b.y0) > 0
+
     column = [i for i in icons if any(j != i and stacked(found[i][1], found[j][1]) for j in icons)]
+    # a column right of another, on its rows (a list's short subtitles, boxed alike), is its text
+    heads = [i for i in column if not any(right_of(found[i][1], found[j][1]) for j in column)]
     followers = sorted(
-        (j for j, (k, _, _, _) in enumerate(found) if j not in icons and k is not WidgetKind.KEY),
+        (j for j, (k, _, _, _) in enumerate(found) if j not in heads and k is not WidgetKind.KEY),
         key=lambda j: found[j][1].x0,
     )
     taken: set[int] = set()
     rows: list[tuple[int, list[int]]] = []
-    for i in sorted(column, key=lambda i: found[i][1].y0):
+    for i in sorted(heads, key=lambda i: found[i][1].y0):
         icon = found[i][1]
         size = max(icon.width, icon.height / screen_aspect)  # as a share of the screen's width
         top, bottom = icon.y0 - 0.5 * icon.height, icon.y1 + 0.5 * icon.height
