@@ -273,6 +273,10 @@ def test_a_text_box_is_shrunk_to_its_ink() -> None:
     faint = np.full((100, 300, 3), 240, np.uint8)
     faint[40:56, 60:200] = 225  # too little stands out to tell ink from noise
     assert ink_box(faint, (50, 30, 210, 66)) == (50, 30, 210, 66)
+    status = np.full((100, 300, 3), 240, np.uint8)
+    status[0:3] = 150  # the bezel's blur along the screen's top edge, caught in a status text's box
+    status[8:20, 250:290] = 30
+    assert ink_box(status, (245, 0, 295, 24)) == (250, 8, 290, 20)
 
 
 def test_the_screen_edge_cuts_are_not_widgets() -> None:

@@ -23,6 +23,7 @@ from robotest.perception.ocr import Box, TextLine, TextReader, Word
 from robotest.perception.types import Widget, WidgetKind
 
 Boxes = NDArray[np.int64]  # N x 4: x0, y0, x1, y1 (exclusive) in screen px
+BEZEL_PX = 3  # a rectified screen's outermost pixels may show its bezel (the detected edge's blur)
 
 
 @dataclass(frozen=True, slots=True)
@@ -121,9 +122,9 @@ def detect_non_text(screen: BgrImage, config: WidgetConfig | None = None) -> Box
     grey = np.asarray(cv2.GaussianBlur(cv2.cvtColor(image, cv2.COLOR_BGR2GRAY), (3, 3), 0), np.uint8)
     high = _edge_threshold(grey)
     edges = cv2.Canny(grey, high / 3, high)
-    # a rectified screen's outermost pixels may show its bezel: that outline would join every widget
-    # the screen's edge cuts (a button under the housing) into one contour around the screen
-    edge = 3
+    # the bezel's outline would join every widget the screen's edge cuts (a button under the
+    # housing) into one contour around the screen
+    edge = BEZEL_PX
     edges[:edge] = 0
     edges[-edge:] = 0
     edges[:, :edge] = 0
@@ -224,9 +225,12 @@ def ink_box(screen: BgrImage, box: Box) -> Box:
     """A text box shrunk to its ink. The OCR detector pads the boxes it finds (about half a line
     height on every side): the widget is what is drawn. Ink is what differs from the box's median by
     more than half the strongest difference in it (the edge of a soft stroke sits halfway); the box
-    is kept as it is where too little stands out to tell."""
+    is kept as it is where too little stands out to tell. The screen's bezel is no ink."""
+    h, w = screen.shape[:2]
     x0, y0, x1, y1 = box
-    patch = screen[max(0, y0) : y1, max(0, x0) : x1]
+    x0, y0 = max(BEZEL_PX, x0), max(BEZEL_PX, y0)
+    x1, y1 = min(w - BEZEL_PX, x1), min(h - BEZEL_PX, y1)
+    patch = screen[y0:y1, x0:x1]
     if patch.shape[0] < 4 or patch.shape[1] < 4:
         return box
     grey = cv2.cvtColor(patch, cv2.COLOR_BGR2GRAY).astype(np.int16)
@@ -237,12 +241,7 @@ def ink_box(screen: BgrImage, box: Box) -> Box:
     rows, cols = np.nonzero(_without_edge_bands(difference > strongest // 2))
     if len(rows) == 0:
         return box
-    return (
-        max(0, x0) + int(cols.min()),
-        max(0, y0) + int(rows.min()),
-        max(0, x0) + int(cols.max()) + 1,
-        max(0, y0) + int(rows.max()) + 1,
-    )
+    return x0 + int(cols.min()), y0 + int(rows.min()), x0 + int(cols.max()) + 1, y0 + int(rows.max()) + 1
 
 
 def _without_edge_bands(ink: NDArray[np.bool_]) -> NDArray[np.bool_]:
