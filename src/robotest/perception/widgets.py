@@ -1,8 +1,10 @@
 """Widget extraction from a rectified screen, as in the paper: text widgets by two-granularity OCR,
 non-text widgets by Canny + morphological closing + bounding rectangles of contours with the nesting
-rule (0.85) and removal of overly large candidates; the two are merged by position, each widget's
-kind is guessed from its appearance, a settings row, a tab and a list's row become one widget each,
-and ids stay stable across frames of the same screen.
+rule (0.85) and removal of overly large candidates; the two are merged by position (the pieces of
+a line the OCR could not read joined), what is no widget is dropped (a front camera's hole, a
+divider, a speck, a smudge of noise), each widget's kind is guessed from its appearance, a settings
+row, a slider with its label, a tab and a list's row become one widget each, and ids stay stable
+across frames of the same screen.
 """
 
 from __future__ import annotations
@@ -35,7 +37,7 @@ class WidgetConfig:
     # is noise (the camera's grain, a speck on the arm): too small to tap or to tell
     min_widget_fraction: float = 0.022
     # grey levels by which some of a widget with no text read stands out of its surround (see
-    # _faint): UI outlines and fills stand out by far more; on the accuracy bench's photos no widget
+    # is_faint): UI outlines and fills stand out by far more; on the accuracy bench's photos no widget
     # is lost below 30, and the camera's noise and shading (what this drops) stay under it
     min_contrast: float = 24.0
     closing_px: int = 5
@@ -174,14 +176,7 @@ def _is_cutout(grey: NDArray[np.uint8], box: NDArray[np.int64], unlit: float) ->
     by_camera = y1 <= 0.08 * h or (w > h and (x1 <= 0.08 * w or x0 >= 0.92 * w))
     if not by_camera or not 0.75 <= bw / max(bh, 1) <= 1.33 or min(bw, bh) < 6:
         return False
-    ring = np.concatenate(
-        [
-            grey[max(0, y0 - 6) : max(0, y0 - 2), x0:x1].ravel(),
-            grey[y1 + 2 : y1 + 6, x0:x1].ravel(),
-            grey[y0:y1, max(0, x0 - 6) : max(0, x0 - 2)].ravel(),
-            grey[y0:y1, x1 + 2 : x1 + 6].ravel(),
-        ]
-    )
+    ring = _surround(grey, (x0, y0, x1, y1), 2, 6)
     if ring.size == 0:
         return False
     patch = grey[y0:y1, x0:x1].astype(np.float64)
@@ -191,6 +186,33 @@ def _is_cutout(grey: NDArray[np.uint8], box: NDArray[np.int64], unlit: float) ->
         return False
     dark = float((patch < (centre + surround) / 2).mean())  # a disc fills pi/4 of its box
     return 0.6 <= dark <= 0.92
+
+
+def _surround(grey: NDArray[np.uint8], box: Box, near: int, far: int) -> NDArray[np.uint8]:
+    """The pixels from ``near`` to ``far`` px outside ``box``, along its four sides."""
+    x0, y0, x1, y1 = box
+    return np.concatenate(
+        [
+            grey[max(0, y0 - far) : max(0, y0 - near), x0:x1].ravel(),
+            grey[y1 + near : y1 + far, x0:x1].ravel(),
+            grey[y0:y1, max(0, x0 - far) : max(0, x0 - near)].ravel(),
+            grey[y0:y1, x1 + near : x1 + far].ravel(),
+        ]
+    )
+
+
+def is_faint(grey: NDArray[np.uint8], box: Box, min_contrast: float) -> bool:
+    """What hardly stands out of what is around it (the camera's noise in a dark theme, shading on
+    the arm): under 2 % of the box and its rim (an outline's contour may be its inner edge) differ
+    from the surround beyond by ``min_contrast`` grey levels."""
+    h, w = grey.shape
+    x0, y0, x1, y1 = max(0, box[0] - 2), max(0, box[1] - 2), min(w, box[2] + 2), min(h, box[3] + 2)
+    ring = _surround(grey, (x0, y0, x1, y1), 1, 5)
+    if y1 <= y0 or x1 <= x0 or ring.size == 0:
+        return False
+    around = int(np.median(ring))
+    differs = np.abs(grey[y0:y1, x0:x1].astype(np.int16) - around) >= min_contrast
+    return float(differs.mean()) < 0.02
 
 
 def is_hairline(grey: NDArray[np.uint8], box: Box) -> bool:
@@ -766,7 +788,10 @@ class WidgetExtractor:
         boxes = detect_non_text(image, self.config)
         raws = join_unread_text(merge_text_and_boxes(lines, boxes, (w, h), self.config), (w, h))
         grey = np.asarray(cv2.cvtColor(image, cv2.COLOR_BGR2GRAY), np.uint8)
-        raws = [r for r in raws if r.text or not (is_hairline(grey, r.box) or self._faint(grey, r.box))]
+        contrast = self.config.min_contrast
+        raws = [
+            r for r in raws if r.text or not (is_hairline(grey, r.box) or is_faint(grey, r.box, contrast))
+        ]
         keyboard = _keyboard_present(lines, (w, h))
         # a label is a word or more (a lone character may be an icon read as one)
         words = [t.box for t in lines if sum(c.isalnum() for c in t.text) >= 2]
@@ -785,26 +810,6 @@ class WidgetExtractor:
         # a frame read from a remembered one supersedes it: the memory keeps distinct screens
         self._remember(_Remembered(image, result), base[0] if base is not None and fraction < 1.0 else None)
         return result
-
-    def _faint(self, grey: NDArray[np.uint8], box: Box) -> bool:
-        """What hardly stands out of what is around it (the camera's noise in a dark theme, shading
-        on the arm): under 2 % of the box and its rim (an outline's contour may be its inner edge)
-        differ from the surround beyond by ``min_contrast``."""
-        h, w = grey.shape
-        x0, y0, x1, y1 = max(0, box[0] - 2), max(0, box[1] - 2), min(w, box[2] + 2), min(h, box[3] + 2)
-        ring = np.concatenate(
-            [
-                grey[max(0, y0 - 5) : max(0, y0 - 1), x0:x1].ravel(),
-                grey[y1 + 1 : y1 + 5, x0:x1].ravel(),
-                grey[y0:y1, max(0, x0 - 5) : max(0, x0 - 1)].ravel(),
-                grey[y0:y1, x1 + 1 : x1 + 5].ravel(),
-            ]
-        )
-        if y1 <= y0 or x1 <= x0 or ring.size == 0:
-            return False
-        around = int(np.median(ring))
-        differs = np.abs(grey[y0:y1, x0:x1].astype(np.int16) - around) >= self.config.min_contrast
-        return float(differs.mean()) < 0.02
 
     def _most_similar(self, image: BgrImage) -> tuple[_Remembered, NDArray[np.bool_]] | None:
         """The remembered frame of this size with the fewest changed cells, and those cells."""
