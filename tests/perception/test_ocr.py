@@ -113,6 +113,26 @@ def test_refined_pass_rereads_doubtful_boxes_and_caches_them() -> None:
     assert backend.calls == 1  # the second frame's identical crop came from the cache
 
 
+def test_a_confident_refined_read_wins_over_a_slightly_surer_coarse_one() -> None:
+    class Close(ScriptedBackend):
+        def __init__(self, refined: tuple[str, float]) -> None:
+            super().__init__()
+            self.refined = refined
+
+        def detect_and_read(self, image: np.ndarray) -> list:  # type: ignore[type-arg]
+            quad = np.array([[10, 10], [90, 10], [90, 30], [10, 30]], np.float64)
+            return [(quad, "Hotes", 0.895, [])]
+
+        def read(self, crop: np.ndarray) -> tuple[str, float]:
+            return self.refined
+
+    image = np.full((100, 200, 3), 255, np.uint8)
+    cv2.putText(image, "Notes", (12, 28), (0, 0, 0), FONT, 18)
+    assert [t.text for t in TextReader(OcrConfig(), Close(("Notes", 0.889))).read_screen(image)] == ["Notes"]
+    unsure = TextReader(OcrConfig(), Close(("N", 0.5))).read_screen(image)  # the refined pass is unsure
+    assert [t.text for t in unsure] == ["Hotes"] and unsure[0].confidence == pytest.approx(0.895)
+
+
 def test_low_confidence_text_is_dropped() -> None:
     class Unsure(ScriptedBackend):
         def detect_and_read(self, image: np.ndarray) -> list:  # type: ignore[type-arg]
