@@ -363,9 +363,10 @@ def test_a_speck_with_no_text_is_no_widget() -> None:
     assert widgets[0].box.x0 == pytest.approx(40 / 440, abs=0.01)
 
 
-def test_a_divider_is_no_widget_but_a_slider_and_an_unread_line_are() -> None:
+def test_dividers_are_no_widgets_but_a_slider_and_an_unread_line_are() -> None:
     screen = np.full((960, 440, 3), 235, np.uint8)
     cv2.line(screen, (20, 400), (420, 400), (190, 190, 190), 2)  # a list's divider
+    cv2.line(screen, (300, 450), (300, 560), (150, 150, 150), 2)  # an upright one
     cv2.line(screen, (40, 600), (400, 600), (120, 120, 120), 4)  # a slider's track ...
     cv2.circle(screen, (150, 600), 10, (120, 60, 40), -1)  # ... and knob
     cv2.putText(screen, "Signed in as guest", (40, 300), cv2.FONT_HERSHEY_SIMPLEX, 0.5, (90, 90, 90), 1)

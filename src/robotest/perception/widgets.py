@@ -216,20 +216,24 @@ def is_faint(grey: NDArray[np.uint8], box: Box, min_contrast: float) -> bool:
 
 
 def is_hairline(grey: NDArray[np.uint8], box: Box) -> bool:
-    """A long, thin, level line the same all along (a list's divider, a card's or a bar's edge), not
-    a widget: text or a slider's knob make its columns differ. Its pieces may have been joined as
-    an unread text (see join_unread_text)."""
+    """A long, thin line, level or upright, the same all along (a list's divider, a card's or a
+    bar's edge, a straight edge of the arm), not a widget: text or a slider's knob make it differ
+    along its length. Its pieces may have been joined as an unread text (see join_unread_text)."""
     x0, y0, x1, y1 = box
-    if x1 - x0 < 6 * (y1 - y0) or y1 - y0 > 0.025 * min(grey.shape):
+    patch = grey[y0:y1, x0:x1].astype(np.float64)
+    if y1 - y0 > x1 - x0:
+        patch = patch.T  # upright: along its columns
+    length, width = patch.shape[1], patch.shape[0]
+    if length < 6 * width or width > 0.025 * min(grey.shape):
         return False
-    margin = (x1 - x0) // 10  # its ends may round off
-    patch = grey[y0:y1, x0 + margin : x1 - margin].astype(np.float64)
-    rows = patch.mean(axis=1)
-    contrast = float(rows.max() - rows.min())
+    margin = length // 10  # its ends may round off
+    patch = patch[:, margin : length - margin]
+    across = patch.mean(axis=1)
+    contrast = float(across.max() - across.min())
     if contrast < 1:
         return True
-    columns = patch.mean(axis=0)
-    return float(np.percentile(columns, 95) - np.percentile(columns, 5)) < 0.4 * contrast
+    along = patch.mean(axis=0)
+    return float(np.percentile(along, 95) - np.percentile(along, 5)) < 0.4 * contrast
 
 
 def _long_slant(contour: NDArray[np.integer[Any] | np.floating[Any]]) -> bool:
