@@ -205,6 +205,14 @@ def test_the_next_icon_of_a_list_s_column_is_no_caption() -> None:
     assert attach_captions([gear, star], w / h) == [gear, star]
 
 
+def test_a_row_s_two_lines_boxed_as_one_take_no_caption() -> None:
+    # 449 x 960 px: "Apples" over "$2 per kg", unread, one blob 77 x 48 px; the next row's title below
+    w, h = 449, 960
+    block = (WidgetKind.BUTTON, ScreenBox(65 / w, 314 / h, 142 / w, 362 / h), "", 1.0)
+    title = (WidgetKind.TEXT, ScreenBox(66 / w, 398 / h, 131 / w, 415 / h), "Bread", 0.85)
+    assert attach_captions([block, title], w / h) == [block, title]
+
+
 def test_rows_of_a_list_are_one_widget_each() -> None:
     aspect = 540 / 1170
     found = []

@@ -629,8 +629,10 @@ def attach_captions(
 
 def _is_icon(kind: WidgetKind, box: ScreenBox, text: str, screen_aspect: float) -> bool:
     """A roughly square shape (a button, an image, a squat blob taken for a switch), or a lone
-    character (an icon read as one, a row's number)."""
-    if not 0.6 <= box.width * screen_aspect / max(box.height, 1e-9) <= 2.0:
+    character (an icon read as one, a row's number). Not much wider than tall: a list row's title
+    and subtitle, boxed as one blob, are 1.6 times as wide and would take the next row's title as
+    a caption."""
+    if not 0.6 <= box.width * screen_aspect / max(box.height, 1e-9) <= 1.5:
         return False
     if kind is WidgetKind.TEXT:
         return len(text.strip()) == 1
