@@ -360,6 +360,8 @@ def test_a_checkbox_at_its_row_s_end_is_a_toggle() -> None:
     assert guess_kind(screen, box, False, row_label) is WidgetKind.SWITCH
     tab_caption = np.array([[700, 330, 800, 350]])  # on the row below: not its label
     assert guess_kind(screen, box, False, tab_caption) is WidgetKind.BUTTON
+    inner = _Raw((883, 303, 910, 330), "", 1.0, True)  # the contour along the outline's inner edge
+    assert guess_kind(screen, inner, False, row_label) is WidgetKind.SWITCH
 
 
 def test_a_speck_with_no_text_is_no_widget() -> None:

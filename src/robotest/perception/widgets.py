@@ -466,7 +466,7 @@ def guess_kind(screen: BgrImage, raw: _Raw, keyboard_rows: bool, labels: Boxes |
     if (
         0.8 <= aspect <= 1.25
         and bw < 0.07 * w
-        and _is_checkbox(patch)
+        and _is_checkbox(screen, raw.box)
         and _has_label_beside(raw.box, labels, w)
     ):
         return WidgetKind.SWITCH
@@ -503,14 +503,30 @@ def is_icon_glyph(text: str) -> bool:
     return len(stripped) == 1 and stripped in _SHAPE_GLYPHS
 
 
-def _is_checkbox(patch: BgrImage) -> bool:
-    """A square with a clear outline and a plain centre (or a tick) is a checkbox."""
-    grey = cv2.cvtColor(patch, cv2.COLOR_BGR2GRAY).astype(np.float64)
-    border = np.concatenate([grey[0], grey[-1], grey[:, 0], grey[:, -1]])
+def _is_checkbox(screen: BgrImage, box: Box) -> bool:
+    """A square with a clear outline and a plain centre (or a tick) is a checkbox. The outline is
+    the ring, of the box's outermost 2 px and the 2 px around it, that differs most from the
+    centre (a contour may run along the outline's inner edge)."""
+    h, w = screen.shape[:2]
+    x0, y0, x1, y1 = max(0, box[0] - 2), max(0, box[1] - 2), min(w, box[2] + 2), min(h, box[3] + 2)
+    grey = cv2.cvtColor(screen[y0:y1, x0:x1], cv2.COLOR_BGR2GRAY).astype(np.float64)
     centre = grey[
         grey.shape[0] // 4 : -grey.shape[0] // 4 or None, grey.shape[1] // 4 : -grey.shape[1] // 4 or None
     ]
-    return bool(centre.size and abs(float(border.mean()) - float(centre.mean())) > 30)
+    if not centre.size or min(grey.shape) < 9:
+        return False
+    rings = [
+        np.concatenate(
+            [
+                grey[k, k : -k or None],
+                grey[-1 - k, k : -k or None],
+                grey[k : -k or None, k],
+                grey[k : -k or None, -1 - k],
+            ]
+        )
+        for k in range(4)
+    ]
+    return max(abs(float(r.mean()) - float(centre.mean())) for r in rings) > 30
 
 
 KEY_PITCH = 0.06  # of the screen width: letters this far apart are a keyboard's keys, not a word
