@@ -380,7 +380,7 @@ def join_unread_text(raws: list[_Raw], size: tuple[int, int]) -> list[_Raw]:
     each, where the gaps between them are wider than the closing): the pieces of one line, of one
     height and a word's gap apart, are one text widget."""
     w, h = size
-    max_height = 0.05 * min(w, h)
+    max_height = 0.065 * min(w, h)
     pieces = [i for i, r in enumerate(raws) if not r.text and 0 < r.box[3] - r.box[1] <= max_height]
     pieces.sort(key=lambda i: raws[i].box[0])
     group = {i: i for i in pieces}
