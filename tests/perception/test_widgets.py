@@ -254,7 +254,7 @@ def test_the_tabs_under_a_list_are_no_row_of_it() -> None:
         found.append((WidgetKind.TEXT, ScreenBox(0.15, y, 0.45, y + 0.016), title, 0.95))
     # the tab bar: the first tab (caption unread) in the icons' column, the next one beside it
     home = (WidgetKind.BUTTON, ScreenBox(0.04, 0.88, 0.10, 0.915), "", 1.0)
-    cart = (WidgetKind.BUTTON, ScreenBox(0.30, 0.88, 0.36, 0.915), "Cart", 0.9)
+    cart = (WidgetKind.BUTTON, ScreenBox(0.20, 0.88, 0.26, 0.915), "Cart", 0.9)  # within a row's reach
     out = group_list_rows([*found, home, cart], aspect)
     assert [f[2] for f in out if f[0] is WidgetKind.LIST] == ["Apples", "Bread"]
     assert home in out and cart in out
