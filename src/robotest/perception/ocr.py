@@ -213,7 +213,7 @@ class TextReader:
                 refined_text, refined_score = self._refine(image, box)
             # the finer granularity reads better where it is sure (a coarse "Hotes" at 0.895 is
             # "Notes" at 0.889 from the upscaled crop); where it is not, the coarse read stands
-            if refined_score < self.config.min_confidence:
+            if refined_score < self.config.min_confidence or not refined_text.strip():
                 refined_text, refined_score = text, score
             if refined_score < self.config.min_confidence or not refined_text.strip():
                 continue
