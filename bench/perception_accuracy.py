@@ -139,10 +139,9 @@ def wait_until_settled(rig: SimRig) -> None:
     """Let the app finish reacting to the taps. A slow device (the HMIs: 0.9 s median latency, then
     a 0.5 s cross-fade) may still be changing screens 1.5 s after one; photographed then, it shows two
     screens at once, and its truth (the new one) is not what it shows."""
-    waited = 0
-    while not rig.settled("dut") and waited < SETTLE_LIMIT_NS:
+    deadline = rig.clock.now_ns() + SETTLE_LIMIT_NS
+    while not rig.settled("dut") and rig.clock.now_ns() < deadline:
         rig.clock.advance_ns(100_000_000)
-        waited += 100_000_000
 
 
 @dataclass

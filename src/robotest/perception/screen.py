@@ -990,7 +990,7 @@ def _bezels(scan: _SideScan, screen_bright: float) -> list[_Bezel]:
         # a band from a lit screen's clear edge (as strong as the side's strongest) that goes on past
         # a real boundary (a thin bezel's outline, then the body's side) may end there too (from a
         # dark UI's faint edges more hypotheses only make more wrong combinations)
-        boundaries: list[tuple[float | None, float, float, float]] = []
+        boundaries: list[tuple[float, float, float, float]] = []  # as ``found``, with its width
         clear_edge = inner.strength >= 0.8 * strongest
         for outer in [*lines[j + 1 :], None]:
             outer_offsets = outer.offset + outer.slope * scan.u if outer is not None else end
@@ -1016,12 +1016,12 @@ def _bezels(scan: _SideScan, screen_bright: float) -> list[_Bezel]:
                 0.5 if beyond is None else float(beyond > level + 8.0),
             )
             if clear_edge and beyond is not None and abs(beyond - level) > 8.0:
-                boundaries.append(found)
+                boundaries.append((gap, *found[1:]))
         if found is None:
             continue
         # the body's side beyond a thin bezel is at least half as wide as the bezel: a boundary close
         # to the band's end is that end's blur
-        ends = [b for b in boundaries if found[0] is None or (b[0] or 0.0) <= found[0] / 1.5]
+        ends = [b for b in boundaries if found[0] is None or b[0] <= found[0] / 1.5]
         for width, band_level, outline, darkest in [*ends, found]:
             if band_level <= min(screen_bright - 25.0, 0.55 * screen_bright):
                 out.append(_Bezel(inner, width, band_level, inner.strength, outline, darkest))

@@ -37,7 +37,7 @@ class WidgetConfig:
     # is noise (the camera's grain, a speck on the arm): too small to tap or to tell
     min_widget_fraction: float = 0.022
     # grey levels by which some of a widget with no text read stands out of its surround (see
-    # is_faint): UI outlines and fills stand out by far more; on the accuracy bench's photos no widget
+    # _is_faint): UI outlines and fills stand out by far more; on the accuracy bench's photos no widget
     # is lost below 30, and the camera's noise and shading (what this drops) stay under it
     min_contrast: float = 24.0
     closing_px: int = 5
@@ -201,7 +201,7 @@ def _surround(grey: NDArray[np.uint8], box: Box, near: int, far: int) -> NDArray
     )
 
 
-def is_faint(grey: NDArray[np.uint8], box: Box, min_contrast: float) -> bool:
+def _is_faint(grey: NDArray[np.uint8], box: Box, min_contrast: float) -> bool:
     """What hardly stands out of what is around it (the camera's noise in a dark theme, shading on
     the arm): under 2 % of the box and its rim (an outline's contour may be its inner edge) differ
     from the surround beyond by ``min_contrast`` grey levels."""
@@ -215,7 +215,7 @@ def is_faint(grey: NDArray[np.uint8], box: Box, min_contrast: float) -> bool:
     return float(differs.mean()) < 0.02
 
 
-def is_hairline(grey: NDArray[np.uint8], box: Box) -> bool:
+def _is_hairline(grey: NDArray[np.uint8], box: Box) -> bool:
     """A long, thin line, level or upright, the same all along (a list's divider, a card's or a
     bar's edge, a straight edge of the arm), not a widget: text or a slider's knob make it differ
     along its length. Its pieces may have been joined as an unread text (see join_unread_text)."""
@@ -812,7 +812,7 @@ class WidgetExtractor:
         grey = np.asarray(cv2.cvtColor(image, cv2.COLOR_BGR2GRAY), np.uint8)
         contrast = self.config.min_contrast
         raws = [
-            r for r in raws if r.text or not (is_hairline(grey, r.box) or is_faint(grey, r.box, contrast))
+            r for r in raws if r.text or not (_is_hairline(grey, r.box) or _is_faint(grey, r.box, contrast))
         ]
         keyboard = _keyboard_present(lines, (w, h))
         # a label is a word or more (a lone character may be an icon read as one)
