@@ -198,6 +198,37 @@ def test_a_dark_uis_faint_edge_against_its_bezel_is_the_screen_edge() -> None:
     assert np.abs(fitted[0] - corners(x, y, w, h)).max() < 2.0
 
 
+def draw_dark_device_under_glare(peak: float) -> np.ndarray:
+    """A dark UI (dim text on a dark grey) in a black body, a room light's reflection on the glass
+    over its right side: a soft blob adding up to ``peak`` grey levels to bezel and screen alike."""
+    image = np.full((480, 640), DESK[0], np.float32)
+    x, y, w, h = SCREEN
+    cv2.rectangle(image, (x - BEZEL, y - BEZEL), (x + w + BEZEL - 1, y + h + BEZEL - 1), BODY[0], -1)
+    cv2.rectangle(image, (x, y), (x + w - 1, y + h - 1), 40.0, -1)
+    for row in range(y + 30, y + h - 40, 28):
+        for col in range(x + 12, x + w - 60, 46):
+            cv2.rectangle(image, (col, row), (col + 34, row + 7), 80.0, -1)
+    glass = np.zeros(image.shape, np.float32)
+    cv2.rectangle(glass, (x - BEZEL, y - BEZEL), (x + w + BEZEL - 1, y + h + BEZEL - 1), 1.0, -1)
+    rows, cols = np.mgrid[: image.shape[0], : image.shape[1]]
+    blob = peak * np.exp(-((cols - (x + w + BEZEL / 2)) ** 2 + (rows - (y + h / 2)) ** 2) / (2 * 70.0**2))
+    noisy = image + blob * glass + np.random.default_rng(0).normal(0, 1.5, image.shape)
+    grey = np.asarray(cv2.GaussianBlur(np.clip(noisy, 0, 255), (0, 0), 0.8), np.uint8)
+    return np.repeat(grey[..., None], 3, axis=2)
+
+
+@pytest.mark.parametrize("peak", [30.0, 55.0])
+def test_a_bezel_lifted_by_glare_over_a_dark_uis_light_is_still_the_bezel(peak: float) -> None:
+    # the right bezel's middle is brighter than half the dim UI's light; its ends, out of the glare,
+    # are not
+    image = draw_dark_device_under_glare(peak)
+    x, y, w, h = SCREEN
+    body = corners(x - BEZEL, y - BEZEL, w + 2 * BEZEL, h + 2 * BEZEL)
+    fitted = fit_screen_in_body(_value_float(image), body, 48)
+    assert fitted is not None
+    assert np.abs(fitted[0] - corners(x, y, w, h)).max() < 1.0
+
+
 def _inset_quad(body: np.ndarray, insets: tuple[float, float, float, float]) -> np.ndarray:
     """``body`` (an axis-aligned rectangle, clockwise from top left) with its top, right, bottom and
     left sides moved in by ``insets`` shares of its size."""

@@ -936,6 +936,13 @@ class _Bezel:
     penalty: float = 0.0  # against wider hypotheses on the same side
 
 
+@dataclass(frozen=True, slots=True)
+class _Band:
+    uniform: bool  # across the band, and along the side only smooth changes
+    level: float  # its median brightness along the side
+    floor: float  # the brightness of its darkest tenth along the side (where glare is weakest)
+
+
 def _band_stats(
     scan: _SideScan,
     inner: _Line,
@@ -943,8 +950,8 @@ def _band_stats(
     whole_side: bool = False,
     tolerance: float = 5.0,
     rows: NDArray[np.bool_] | None = None,
-) -> tuple[bool, float] | None:
-    """(uniform, level) of the band between ``inner`` and ``outer_offsets``; None if too thin. The
+) -> _Band | None:
+    """The band between ``inner`` and ``outer_offsets``; None if too thin. The
     band may be interrupted (the arm over a bezel) unless ``whole_side``: then it runs along all of
     ``rows`` (the samples along the side not covered by something else; default all)."""
     judged = np.ones(len(scan.u), np.bool_) if rows is None else rows
@@ -957,14 +964,15 @@ def _band_stats(
     means = values.sum(axis=1)[ok] / counts[ok]
     spread = np.sqrt(np.maximum((values * values).sum(axis=1)[ok] / counts[ok] - means * means, 0.0))
     level = float(np.median(means))
+    floor = float(np.percentile(means, 10))
     # uniform across the band; along the side only smooth changes (glare, vignetting), not UI
     steps = np.abs(np.diff(means))
     if whole_side:
         # the rough side may run past the screen's corners: judge the middle 80 %
         trim = len(steps) // 10
         if ok.sum() < 0.9 * judged.sum() or float(np.percentile(steps[trim : len(steps) - trim], 95)) > 4.0:
-            return False, level
-    return float(np.median(spread)) <= tolerance and float(np.median(steps)) <= 3.0, level
+            return _Band(False, level, floor)
+    return _Band(float(np.median(spread)) <= tolerance and float(np.median(steps)) <= 3.0, level, floor)
 
 
 def _beyond_level(scan: _SideScan, outline: _Line, near: float = 2.0, far: float = 6.0) -> float | None:
@@ -980,17 +988,19 @@ def _bezels(scan: _SideScan, screen_bright: float) -> list[_Bezel]:
     """Hypotheses for this side: an edge (the screen's), then a uniform dark band (the bezel) as wide
     as it stays uniform (weak edges inside it are noise), ending at the body's outline or at the end
     of the scan (an open band: its width unknown). ``screen_bright`` is the screen's bright level: a
-    bezel is darker than the light the screen emits."""
+    bezel is darker than the light the screen emits (at least where the glass shows no glare: a room
+    light's reflection lifts bezel and screen alike, and may lift a dark UI's bezel over that)."""
     out: list[_Bezel] = []
+    limit = min(screen_bright - 25.0, 0.55 * screen_bright)
     lines = scan.lines
     end = np.full(len(scan.u), float(scan.offsets[-1]) + 1.0)
     strongest = max((ln.strength for ln in lines), default=1.0)
     for j, inner in enumerate(lines):
-        found: tuple[float | None, float, float, float] | None = None
+        found: tuple[float | None, _Band, float, float] | None = None  # gap, band, outline, darkest
         # a band from a lit screen's clear edge (as strong as the side's strongest) that goes on past
         # a real boundary (a thin bezel's outline, then the body's side) may end there too (from a
         # dark UI's faint edges more hypotheses only make more wrong combinations)
-        boundaries: list[tuple[float, float, float, float]] = []  # as ``found``, with its width
+        boundaries: list[tuple[float, _Band, float, float]] = []  # as ``found``, with its width
         clear_edge = inner.strength >= 0.8 * strongest
         for outer in [*lines[j + 1 :], None]:
             outer_offsets = outer.offset + outer.slope * scan.u if outer is not None else end
@@ -998,11 +1008,10 @@ def _bezels(scan: _SideScan, screen_bright: float) -> list[_Bezel]:
             if gap < 3.0:
                 continue
             # a thin bezel's band takes some of the blurred rim light of the body's outline
-            stats = _band_stats(scan, inner, outer_offsets, tolerance=5.0 + 0.04 * screen_bright)
-            if stats is None:
+            band = _band_stats(scan, inner, outer_offsets, tolerance=5.0 + 0.04 * screen_bright)
+            if band is None:
                 continue
-            uniform, level = stats
-            if not uniform:
+            if not band.uniform:
                 if gap < 5.0:
                     continue  # too thin to judge between two blurred edges
                 break
@@ -1011,20 +1020,22 @@ def _bezels(scan: _SideScan, screen_bright: float) -> list[_Bezel]:
             beyond = _beyond_level(scan, outer) if outer is not None else None
             found = (
                 gap if outer is not None else None,
-                level,
+                band,
                 outer.strength / strongest if outer is not None else 0.5,
-                0.5 if beyond is None else float(beyond > level + 8.0),
+                0.5 if beyond is None else float(beyond > band.level + 8.0),
             )
-            if clear_edge and beyond is not None and abs(beyond - level) > 8.0:
+            if clear_edge and beyond is not None and abs(beyond - band.level) > 8.0:
                 boundaries.append((gap, *found[1:]))
         if found is None:
             continue
         # the body's side beyond a thin bezel is at least half as wide as the bezel: a boundary close
         # to the band's end is that end's blur
         ends = [b for b in boundaries if found[0] is None or b[0] <= found[0] / 1.5]
-        for width, band_level, outline, darkest in [*ends, found]:
-            if band_level <= min(screen_bright - 25.0, 0.55 * screen_bright):
-                out.append(_Bezel(inner, width, band_level, inner.strength, outline, darkest))
+        for width, band, outline, darkest in [*ends, found]:
+            # a band lifted by glare over the limit in part of the side: only from a screen's edge
+            # that is brighter inside (a dark UI's panel beside the bezel is as dark as it)
+            if band.level <= limit or (inner.polarity < 0 and band.floor <= limit):
+                out.append(_Bezel(inner, width, band.level, inner.strength, outline, darkest))
     closed = [b for b in out if b.gap is not None]
     return closed or out
 
@@ -1151,22 +1162,24 @@ def _unlit_strip(scan: _SideScan, bezel: _Bezel) -> _Line | None:
     for inner in reversed(lines[:j]):
         if edge[0] - inner.offset - inner.slope * scan.u[0] < 3.0:
             continue
-        stats = _band_stats(scan, inner, edge, whole_side=True, rows=uncovered)
-        if stats is None or not stats[0] or stats[1] > bezel.level - 4.0:
+        band = _band_stats(scan, inner, edge, whole_side=True, rows=uncovered)
+        if band is None or not band.uniform or band.level > bezel.level - 4.0:
             break
-        if inner.polarity < 0:  # the lit screen inside is brighter than the strip
+        # the lit screen inside is brighter than the strip; a dark UI may continue the strip's level
+        # past the screen's edge, whose step is the clearest
+        if inner.polarity < 0 and (found is None or inner.strength > found.strength):
             found = inner
     return found
 
 
 def _outline(scan: _SideScan, gap: float, level: float) -> _Line | None:
     """The strongest edge with a uniform band ``gap`` px inside it as dark as the bezel seen elsewhere
-    (``level``), moved in by ``gap``."""
+    (``level``) or darker (glare lifts the bezel on some sides only), moved in by ``gap``."""
     best: _Line | None = None
     for line in scan.lines:
         inner = _Line(line.offset - gap, line.slope, line.strength, line.polarity)
-        stats = _band_stats(scan, inner, line.offset + line.slope * scan.u)
-        if stats is None or not stats[0] or abs(stats[1] - level) > 15.0:
+        band = _band_stats(scan, inner, line.offset + line.slope * scan.u)
+        if band is None or not band.uniform or band.level - level > 15.0:
             continue
         if best is None or line.strength > best.strength:
             best = _Line(inner.offset, line.slope, line.strength, line.polarity)
