@@ -99,6 +99,18 @@ def test_a_dark_ui_cut_short_at_its_own_boundary_is_extended_to_the_body(kept: s
     assert np.abs(extended - corners(x, y, w, h)).max() < 2.0
 
 
+def test_a_light_ui_cut_short_is_extended_to_its_body_lying_on_paper() -> None:
+    # the light below a bar taken for the screen (the arm cut the rest off); beyond the body's bottom
+    # outline lies a sheet of paper, not the desk the other sides' outlines border on
+    image = draw_device(200)
+    x, y, w, h = SCREEN
+    cv2.rectangle(image, (x - 60, y + h + BEZEL), (x + w + 60, 479), (240, 240, 240), -1)
+    part = corners(x, y, w, 0.4 * h)
+    extended = extend_to_body(_value_float(image), part, 48)
+    assert extended is not None
+    assert np.abs(extended - corners(x, y, w, h)).max() < 2.0
+
+
 def test_a_screen_found_whole_is_not_extended() -> None:
     x, y, w, h = SCREEN
     assert extend_to_body(_value_float(draw_device(DARK_UI)), corners(x, y, w, h), 48) is None

@@ -1452,8 +1452,8 @@ def extend_to_body(value_f: NDArray[np.float32], quad: Quad, samples: int) -> Qu
     # and beyond it lies the desk, as beyond the other sides' outlines (a UI's light text or card
     # rises from a dark background too)
     desk = float(np.median([o[0].beyond for o in outlines if o]))
-    outlines = [[r for r in o if abs(r.beyond - desk) <= 50.0] for o in outlines]
-    firsts = [o[0] for o in outlines if o]
+    on_desk = [[r for r in o if abs(r.beyond - desk) <= 50.0] for o in outlines]
+    firsts = [o[0] for o in on_desk if o]
     if not firsts:
         return None
     # a side at the screen's edge has the outline a bezel width out (a thick HMI bezel may be a
@@ -1464,14 +1464,17 @@ def extend_to_body(value_f: NDArray[np.float32], quad: Quad, samples: int) -> Qu
         return None
     bezel = min(r.line.offset for r in near)
     lines, moved = [], False
-    for scan, o in zip(scans, outlines, strict=True):
+    for scan, desk_side, any_side in zip(scans, on_desk, outlines, strict=True):
+        # a side whose outline borders on something else (a sheet of paper, the arm) may move only
+        # over lit screen, which no dark UI's light card rising from its background shows
+        o = desk_side or any_side
         if o and o[0].line.offset > max(reach_near, 2.0 * bezel + 4.0):
             # the first outline out, or a stronger one just beyond it (the faint edge of a dark bar):
             # nothing beyond the body is the device
             first = o[0].line.offset
             body = max((r for r in o if r.line.offset <= first + 3.0 * bezel), key=lambda r: r.line.strength)
             edge = body.line.offset - bezel
-            if _shows_ui(scan, edge, body.inside):
+            if _shows_ui(scan, edge, body.inside, lit_only=not desk_side):
                 lines.append(_Line(edge, body.line.slope, body.line.strength, -1))
                 moved = True
                 continue
@@ -1510,16 +1513,18 @@ def _to_body(value_f: NDArray[np.float32], quad: Quad, image_area: float, config
     return refit[0] if polygon_area(refit[0]) >= 0.85 * polygon_area(extended) else extended
 
 
-def _shows_ui(scan: _SideScan, width: float, housing: float) -> bool:
+def _shows_ui(scan: _SideScan, width: float, housing: float, lit_only: bool = False) -> bool:
     """The band ``width`` px wide outside the scanned side is part of a screen: lit (brighter than the
-    housing) or holding a UI (texts, icons: contrast along the side), where a chin or unlit glass is
-    as dark and as uniform as the housing."""
+    housing) or, unless ``lit_only``, holding a UI (texts, icons: contrast along the side), where a
+    chin or unlit glass is as dark and as uniform as the housing."""
     at = scan.offsets
     values = scan.profiles[:, (at > 1.0) & (at < width - 1.0)]
     if values.size == 0:
         return False
+    if float(np.median(values)) >= housing + 6.0:
+        return True
     along = np.std(values, axis=0)  # per offset: how much the band varies along the side
-    return float(np.median(values)) >= housing + 6.0 or float(np.percentile(along, 90)) >= 8.0
+    return not lit_only and float(np.percentile(along, 90)) >= 8.0
 
 
 def _plausible(quad: Quad, image_area: float, config: ScreenConfig) -> bool:
@@ -1638,13 +1643,18 @@ def detect_screen(
             fits.append(fit)
     fits = [f for f in fits if f[0] > 0]
     if not fits:
-        # the arm may have cut a corner off every candidate: the other three corners span the screen
-        fits = [
-            f
+        # the arm may have cut a corner off every candidate: the other three corners span the screen;
+        # or cut the light off a part of it (a candidate ends at a UI's bar): the body tells the rest
+        roughs = [
+            rough
             for _, cand in scored[:3]
-            for rough in _completed(cand.quad / scale)
-            if (f := judged(rough)) and f[0] > 0
+            for rough in (
+                *_completed(cand.quad / scale),
+                extend_to_body(value_f, cand.quad / scale, config.side_samples),
+            )
+            if rough is not None
         ]
+        fits = [f for rough in roughs if (f := judged(rough)) and f[0] > 0]
     old_settled: Quad | None = None
     if not fits:
         # no bezel around any candidate: the edge-settled best candidate, or a quad grown from it. A
