@@ -1118,8 +1118,24 @@ def fit_screen_in_body(
     bezel_level = float(np.median([c.level for c in chosen if c is not None]))
     lines: list[_Line] = []
     n_seen = 0
+    lengths = side_lengths(rough)
     for i, c in enumerate(chosen):
         if c is not None and (c.gap is None or typical is None or 1 / 2.2 <= c.gap / typical <= 2.2):
+            # a device's bezels along its long sides are its narrowest (a housing or a chin widens a
+            # short side's): one wider than another side's ends at a dark UI's own boundary, the
+            # bezel is further out
+            narrow = _narrowest_agreed(
+                [o.gap for o in chosen if o is not None and o is not c and o.gap is not None]
+            )
+            if (
+                lengths[i] > lengths[(i + 1) % 4]
+                and c.gap is not None
+                and narrow is not None
+                and c.gap > 1.3 * narrow
+                and (moved := _outline(scans[i], narrow, bezel_level)) is not None
+            ):
+                lines.append(moved)
+                continue
             lines.append(_unlit_strip(scans[i], c) or c.screen)
             n_seen += 1
             continue
@@ -1134,6 +1150,15 @@ def fit_screen_in_body(
     spread = float(np.std(np.log(gaps))) if len(gaps) > 1 else 0.5
     darkest = float(np.mean([c.darkest for c in chosen if c is not None]))
     return quad, 0.5 * n_seen / 4 + 0.25 * max(0.0, 1.0 - spread / 0.5) + 0.25 * darkest
+
+
+def _narrowest_agreed(gaps: list[float], ratio: float = 1.3) -> float | None:
+    """The narrowest of ``gaps`` that another agrees with (within ``ratio``): a bezel width two sides
+    show, not one side's stray edge."""
+    for g in sorted(gaps):
+        if sum(max(g, h) <= ratio * min(g, h) for h in gaps) >= 2:
+            return g
+    return None
 
 
 def _edge_threshold(bright: float) -> float:
