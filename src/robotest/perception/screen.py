@@ -1122,8 +1122,8 @@ def fit_screen_in_body(
     for i, c in enumerate(chosen):
         if c is not None and (c.gap is None or typical is None or 1 / 2.2 <= c.gap / typical <= 2.2):
             # a device's bezels along its long sides are its narrowest (a housing or a chin widens a
-            # short side's): one wider than another side's ends at a dark UI's own boundary, the
-            # bezel is further out
+            # short side's): a long side's band wider than a width two other sides agree on ends at
+            # a dark UI's own boundary, and the side lies that width inside its outline
             narrow = _narrowest_agreed(
                 [o.gap for o in chosen if o is not None and o is not c and o.gap is not None]
             )
