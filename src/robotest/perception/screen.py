@@ -1123,7 +1123,8 @@ def fit_screen_in_body(
         if c is not None and (c.gap is None or typical is None or 1 / 2.2 <= c.gap / typical <= 2.2):
             # a device's bezels along its long sides are its narrowest (a housing or a chin widens a
             # short side's): a long side's band wider than a width two other sides agree on ends at
-            # a dark UI's own boundary, and the side lies that width inside its outline
+            # a dark UI's own boundary, and the side lies that width inside its outline (a bezel
+            # seen, as wide as elsewhere)
             narrow = _narrowest_agreed(
                 [o.gap for o in chosen if o is not None and o is not c and o.gap is not None]
             )
@@ -1135,8 +1136,8 @@ def fit_screen_in_body(
                 and (moved := _outline(scans[i], narrow, bezel_level)) is not None
             ):
                 lines.append(moved)
-                continue
-            lines.append(_unlit_strip(scans[i], c) or c.screen)
+            else:
+                lines.append(_unlit_strip(scans[i], c) or c.screen)
             n_seen += 1
             continue
         # no bezel seen here: the outline, if one is, moved in by the typical width
@@ -1488,11 +1489,13 @@ def extend_to_body(value_f: NDArray[np.float32], quad: Quad, samples: int) -> Qu
     if len(near) < 2:
         return None
     bezel = min(r.line.offset for r in near)
+    clear = 0.5 * float(np.median([r.line.strength for r in firsts]))
     lines, moved = [], False
     for scan, desk_side, any_side in zip(scans, on_desk, outlines, strict=True):
         # a side whose outline borders on something else (a sheet of paper, the arm) may move only
-        # over lit screen, which no dark UI's light card rising from its background shows
-        o = desk_side or any_side
+        # over lit screen, which no dark UI's light card rising from its background shows, to an
+        # outline about as clear as the others (not a faint dark UI's text)
+        o = desk_side or [r for r in any_side if r.line.strength >= clear]
         if o and o[0].line.offset > max(reach_near, 2.0 * bezel + 4.0):
             # the first outline out, or a stronger one just beyond it (the faint edge of a dark bar):
             # nothing beyond the body is the device
