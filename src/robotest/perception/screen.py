@@ -865,7 +865,7 @@ def _scan_side(
     min_edge: float = 2.0,
 ) -> _SideScan:
     """Profiles across side a->b over +-``reach`` px and the straight edges in them. An edge's strength is
-    the gradient that 60 % of the samples along the side reach (a notch, the arm or a glare spot may
+    the gradient that 40 % of the samples along the side reach (a notch, the arm or a glare spot may
     cover the rest), searched over small tilts of the line against the side."""
     length = float(np.linalg.norm(b - a))
     tangent = (b - a) / length
@@ -1182,7 +1182,7 @@ def _unlit_strip(scan: _SideScan, bezel: _Bezel) -> _Line | None:
     bezel_means = np.where(bezel_mask, scan.profiles, 0.0).sum(axis=1) / counts
     # along the side the bezel's level changes only smoothly (glare): far off it, something lies over it
     uncovered = np.abs(bezel_means - bezel.level) <= 6.0
-    if uncovered.mean() < 0.6:  # as for an edge's strength, 60 % of the side must be seen
+    if uncovered.mean() < 0.6:  # the strip is judged on at least 60 % of the side
         return None
     found: _Line | None = None
     for inner in reversed(lines[:j]):
