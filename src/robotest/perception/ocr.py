@@ -210,12 +210,12 @@ class TextReader:
             box = _bounds(quad)
             refined_text, refined_score = text, score
             if score < self.config.refine_below:
-                refined_text, refined_score = self._refine(image, box)
-            # the finer granularity reads better where it is sure (a coarse "Hotes" at 0.895 is
-            # "Notes" at 0.889 from the upscaled crop); where it is not, the coarse read stands
-            if refined_score < self.config.min_confidence or not refined_text.strip():
-                refined_text, refined_score = text, score
-            if refined_score < self.config.min_confidence or not refined_text.strip():
+                # the finer granularity reads better where it is sure (a coarse "Hotes" at 0.895 is
+                # "Notes" at 0.889 from the upscaled crop); where it is not, the coarse read stands
+                finer = self._refine(image, box)
+                if self._sure(*finer):
+                    refined_text, refined_score = finer
+            if not self._sure(refined_text, refined_score):
                 continue
             word_boxes = (
                 words
@@ -227,6 +227,10 @@ class TextReader:
         if ox or oy:
             merged = [_shift(line, ox, oy) for line in merged]
         return merged
+
+    def _sure(self, text: str, score: float) -> bool:
+        """A read worth keeping: some text, at least as confident as ``min_confidence``."""
+        return score >= self.config.min_confidence and bool(text.strip())
 
     def _refine(self, image: BgrImage, box: Box) -> tuple[str, float]:
         x0, y0, x1, y1 = box
