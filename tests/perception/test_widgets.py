@@ -196,6 +196,37 @@ def test_a_small_icon_takes_a_caption_many_times_its_width() -> None:
     ]
 
 
+def test_a_launcher_glyph_takes_its_caption_below_the_tile_the_edges_missed() -> None:
+    # 444 x 960 px (a launcher): the app's glyph, 32 x 36 px, on a faint tile no edge outlines;
+    # its caption 68 px (1.9 glyph heights) below, alone on its row
+    w, h = 444, 960
+    glyph = (WidgetKind.BUTTON, ScreenBox(206 / w, 445 / h, 238 / w, 481 / h), "", 1.0)
+    caption = (WidgetKind.TEXT, ScreenBox(170 / w, 549 / h, 275 / w, 569 / h), "Tiny Town", 0.95)
+    assert attach_captions([glyph, caption], w / h) == [
+        (WidgetKind.BUTTON, ScreenBox(170 / w, 445 / h, 275 / w, 569 / h), "Tiny Town", 0.95)
+    ]
+    # with a text between them (not centred under the glyph: no caption of it), they are two
+    between = (WidgetKind.TEXT, ScreenBox(100 / w, 500 / h, 260 / w, 520 / h), "Welcome", 0.95)
+    assert attach_captions([glyph, between, caption], w / h) == [glyph, between, caption]
+    # a caption that far must be read: an unread blob there is the next row's text
+    unread = (WidgetKind.SLIDER, ScreenBox(170 / w, 549 / h, 275 / w, 565 / h), "", 1.0)
+    assert attach_captions([glyph, unread], w / h) == [glyph, unread]
+
+
+def test_a_keyboard_s_key_takes_no_key_of_the_next_row_as_its_caption() -> None:
+    # 960 x 632 px (an HMI's keyboard): unread letter keys on a row, "DEL" read on the row below,
+    # two key heights under the "n" key; the row's other keys have nothing under them
+    w, h = 960, 632
+    keys = [
+        (WidgetKind.BUTTON, ScreenBox(x / w, 538 / h, (x + 16) / w, 554 / h), "", 1.0)
+        for x in (203, 410, 515, 618, 722)
+    ]
+    delete = (WidgetKind.TEXT, ScreenBox(711 / w, 590 / h, 750 / w, 607 / h), "DEL", 0.9)
+    assert attach_captions([*keys, delete], w / h) == [*keys, delete]
+    # a lone key there would take it, as a launcher's glyph does
+    assert len(attach_captions([keys[-1], delete], w / h)) == 1
+
+
 def test_the_next_icon_of_a_list_s_column_is_no_caption() -> None:
     # 960 x 570 px (an HMI's list): a gear 24 x 26 px, a star 18 x 18 px below it; an unread
     # caption is a line, wider than tall

@@ -608,31 +608,35 @@ def _label_gap(kind: WidgetKind, control: ScreenBox, label: ScreenBox) -> float 
     return gap if at_start and -0.5 * label.height <= gap < label.height else None
 
 
+# icon heights: how far below a glyph its caption may be where the glyph's tile (a launcher icon's,
+# a tab's) is too faint for the edge detector, which then sees the glyph alone
+FAR_CAPTION_GAP = 3.0
+
+
 def attach_captions(
     found: list[tuple[WidgetKind, ScreenBox, str, float]], screen_aspect: float
 ) -> list[tuple[WidgetKind, ScreenBox, str, float]]:
     """An icon and the caption centred just below it are one widget (a tab, a launcher icon): a tap on
     either does the same, and the caption says what. The caption may be unread (tiny text is boxed by
     the edge detector as a wide, short blob). ``screen_aspect``: the screen's width / height in px."""
+    icons = [i for i, (k, b, t, _) in enumerate(found) if _is_icon(k, b, t, screen_aspect)]
+    captioned = {i for i in icons if _caption_of(found, i, set(), FAR_CAPTION_GAP, screen_aspect) >= 0}
     used: set[int] = set()
     out: list[tuple[WidgetKind, ScreenBox, str, float]] = []
-    for i, (kind, icon, text, confidence) in enumerate(found):
-        if i in used or not _is_icon(kind, icon, text, screen_aspect):
+    for i in icons:
+        if i in used:
             continue
-        best, best_gap = -1, 1.0  # a caption sits within an icon's height below it
-        size = max(icon.width, icon.height / screen_aspect)  # a thin glyph's box is off its centre
-        for j, (c_kind, caption, c_text, _) in enumerate(found):
-            if j == i or j in used or c_kind is WidgetKind.KEY:
-                continue
-            gap = (caption.y0 - icon.y1) / icon.height
-            centred = abs((caption.x0 + caption.x1) - (icon.x0 + icon.x1)) / 2 <= 0.5 * size
-            caption_like = (
-                caption.height <= 1.6 * icon.height
-                and caption.width <= 8 * icon.width
-                and (bool(c_text) or caption.width * screen_aspect > 1.5 * caption.height)
-            )
-            if -0.3 <= gap < best_gap and centred and caption_like:
-                best, best_gap = j, gap
+        icon, confidence = found[i][1], found[i][3]
+        # a caption sits within an icon's height below it, or further below a glyph on a tile the
+        # edge detector did not see, as long as every icon on its row has one (a launcher's row, a
+        # tab bar; not a keyboard's row of keys over the next row's)
+        row = [
+            k
+            for k in icons
+            if min(found[k][1].y1, icon.y1) - max(found[k][1].y0, icon.y0) > 0.5 * icon.height
+        ]
+        reach = FAR_CAPTION_GAP if set(row) <= captioned else 1.0
+        best = _caption_of(found, i, used, reach, screen_aspect)
         if best >= 0:
             used.update((i, best))
             _, caption, c_text, c_conf = found[best]
@@ -641,6 +645,50 @@ def attach_captions(
             )
             out.append((WidgetKind.BUTTON, union, c_text, min(confidence, c_conf)))
     return out + [f for i, f in enumerate(found) if i not in used]
+
+
+def _caption_of(
+    found: list[tuple[WidgetKind, ScreenBox, str, float]],
+    icon: int,
+    used: set[int],
+    reach: float,
+    screen_aspect: float,
+) -> int:
+    """The index of the caption nearest below ``found[icon]``, within ``reach`` icon heights of it (a
+    caption further than one height away is read text), or -1."""
+    box = found[icon][1]
+    best, best_gap = -1, reach
+    size = max(box.width, box.height / screen_aspect)  # a thin glyph's box is off its centre
+    for j, (c_kind, caption, c_text, _) in enumerate(found):
+        if j == icon or j in used or c_kind is WidgetKind.KEY:
+            continue
+        gap = (caption.y0 - box.y1) / box.height
+        centred = abs((caption.x0 + caption.x1) - (box.x0 + box.x1)) / 2 <= 0.5 * size
+        caption_like = (
+            caption.height <= 1.6 * box.height
+            and caption.width <= 8 * box.width
+            and (bool(c_text) or caption.width * screen_aspect > 1.5 * caption.height)
+            and (gap < 1.0 or sum(ch.isalnum() for ch in c_text) >= 2)
+        )
+        if -0.3 <= gap < best_gap and centred and caption_like and (gap < 1.0 or _alone(found, icon, j)):
+            best, best_gap = j, gap
+    return best
+
+
+def _alone(found: list[tuple[WidgetKind, ScreenBox, str, float]], icon: int, caption: int) -> bool:
+    """Nothing lies between ``found[icon]`` and the caption far below it, nor beside the caption on
+    its row within its width (the texts of a list, a button under an image)."""
+    i_box, c_box = found[icon][1], found[caption][1]
+    x0, x1 = min(i_box.x0, c_box.x0), max(i_box.x1, c_box.x1)
+    for k, (_, box, _, _) in enumerate(found):
+        if k in (icon, caption):
+            continue
+        between = box.x1 > x0 and box.x0 < x1 and box.y1 > i_box.y1 and box.y0 < c_box.y0
+        on_row = min(box.y1, c_box.y1) - max(box.y0, c_box.y0) > 0.5 * c_box.height
+        beside = on_row and box.x0 < c_box.x1 + c_box.width and box.x1 > c_box.x0 - c_box.width
+        if between or beside:
+            return False
+    return True
 
 
 def _is_icon(kind: WidgetKind, box: ScreenBox, text: str, screen_aspect: float) -> bool:
