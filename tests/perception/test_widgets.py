@@ -345,6 +345,25 @@ def test_an_image_card_with_its_icon_is_one_widget_and_a_panel_of_widgets_is_non
     assert {r.box for r in raws} == {tuple(b) for b in buttons}
 
 
+def test_a_button_framing_a_row_of_texts_is_one_widget_and_a_card_s_lines_are_two() -> None:
+    # 441 x 960 px (bench seed 0 #29): a full-width button whose icon is read as "+" beside its label
+    size = (441, 960)
+    button = [19, 156, 422, 217]
+    plus = TextLine("+", (25, 166, 73, 210), 0.98, ())
+    label = TextLine("Add task", (173, 164, 276, 212), 0.98, ())
+    raws = merge_text_and_boxes([label, plus], np.array([button], np.int64), size, WidgetConfig())
+    assert [(r.box, r.text, r.has_frame) for r in raws] == [(tuple(button), "+ Add task", True)]
+    # a card with a title over its subtitle frames neither: they are two texts
+    card = [19, 300, 422, 380]
+    title = TextLine("Morning light", (30, 310, 200, 335), 0.95, ())
+    subtitle = TextLine("Living room", (30, 345, 180, 368), 0.95, ())
+    raws = merge_text_and_boxes([title, subtitle], np.array([card], np.int64), size, WidgetConfig())
+    assert sorted((r.box, r.text, r.has_frame) for r in raws if r.text) == [
+        (title.box, title.text, False),
+        (subtitle.box, subtitle.text, False),
+    ]
+
+
 def test_the_pieces_of_a_line_the_ocr_could_not_read_are_one_text() -> None:
     size = (440, 960)
     words = [(30, 400, 80, 414), (86, 401, 110, 414), (116, 400, 170, 415)]  # a word's gap apart

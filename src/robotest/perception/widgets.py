@@ -328,15 +328,25 @@ def merge_text_and_boxes(
         pad = np.maximum(2, (text_boxes[:, 3] - text_boxes[:, 1]) // 5)[:, None]
         padded = text_boxes + np.hstack([-pad, -pad, pad, pad])
         glyph = (_overlap_fraction(boxes, padded) > 0.6).any(axis=1)
-        texts_per_box = (text_in_box > 0.8).sum(axis=0)
-        for i, line in enumerate(lines):
-            holders = np.flatnonzero((text_in_box[i] > 0.8) & widget_sized & (texts_per_box == 1) & ~glyph)
+        held = text_in_box > 0.8
+        framing = widget_sized & ~glyph & _holds_one_row(held, text_boxes)
+        framed: dict[int, list[int]] = {}  # box -> the texts it frames
+        for i in range(len(lines)):
+            holders = np.flatnonzero(held[i] & framing)
             if len(holders):
-                j = holders[np.argmin(areas[holders])]
+                framed.setdefault(int(holders[np.argmin(areas[holders])]), []).append(i)
+        frame_of = {members[0]: j for j, members in framed.items()}
+        in_frame = {i for members in framed.values() for i in members}
+        for i, line in enumerate(lines):
+            if i in frame_of:
+                j = frame_of[i]
                 used_box[j] = True
                 x0, y0, x1, y1 = (int(v) for v in boxes[j])
-                raws.append(_Raw((x0, y0, x1, y1), line.text, line.confidence, True))
-            else:
+                members = sorted(framed[j], key=lambda k: lines[k].box[0])
+                text = " ".join(lines[k].text for k in members)
+                confidence = min(lines[k].confidence for k in members)
+                raws.append(_Raw((x0, y0, x1, y1), text, confidence, True))
+            elif i not in in_frame:
                 raws.append(_Raw(line.box, line.text, line.confidence, False))
         # the outer edge of a framing outline goes with the text (a text field's border gives two
         # contours), and so does whatever lies inside either (a button's shading)
@@ -373,6 +383,21 @@ def merge_text_and_boxes(
             x0, y0, x1, y1 = (int(v) for v in box)
             raws.append(_Raw((x0, y0, x1, y1), "", 1.0, True))
     return raws
+
+
+def _holds_one_row(held: NDArray[np.bool_], text_boxes: Boxes) -> NDArray[np.bool_]:
+    """Per box: whether the texts it holds (``held[text, box]``) are one, or a row of them side by
+    side (a button's icon read as "+" and its label): it frames them as one widget. Texts one over
+    another are a card's or a list's, each its own widget."""
+    out = np.zeros(held.shape[1], bool)
+    for j in range(held.shape[1]):
+        inside = text_boxes[held[:, j]]
+        if len(inside) == 1:
+            out[j] = True
+        elif len(inside) > 1:
+            heights = inside[:, 3] - inside[:, 1]
+            out[j] = bool(inside[:, 3].min() - inside[:, 1].max() >= 0.5 * heights.min())
+    return out
 
 
 def join_unread_text(raws: list[_Raw], size: tuple[int, int]) -> list[_Raw]:
