@@ -15,6 +15,7 @@ from robotest.perception.widgets import (
     WidgetExtractor,
     _Raw,
     apply_nesting_rule,
+    arm_cover,
     attach_captions,
     attach_labels,
     containment,
@@ -455,6 +456,36 @@ def test_the_arm_s_slanting_stripes_are_not_widgets() -> None:
     assert any(abs(b[0] - 40) <= 2 and abs(b[1] - 820) <= 2 for b in boxes)
     assert any(abs(b[0] - 40) <= 2 and abs(b[1] - 100) <= 2 and b[2] >= 398 for b in boxes)
     assert not any(b[1] < 700 and b[3] > 320 for b in boxes)  # nothing spans the stripe
+
+
+def _draw_arm(screen: np.ndarray, start: tuple[int, int], end: tuple[int, int], width: int) -> None:
+    """A link of the arm as the simulator draws it: a dark round-ended bar with a highlight stripe
+    along it; then the camera's blur over all of the screen."""
+    cv2.line(screen, start, end, (50, 48, 46), width, cv2.LINE_AA)
+    off = round(width * 0.2)
+    stripe_start, stripe_end = (start[0] - off, start[1] - off), (end[0] - off, end[1] - off)
+    cv2.line(screen, stripe_start, stripe_end, (105, 102, 100), max(1, width // 4), cv2.LINE_AA)
+    screen[:] = cv2.GaussianBlur(screen, (0, 0), 2)
+
+
+def test_the_arm_reaching_over_buttons_is_masked_and_the_pieces_it_leaves_are_one_button() -> None:
+    # 960 x 580 px (an HMI): three full-width buttons, the arm's forearm reaching over all three
+    screen = np.full((580, 960, 3), 245, np.uint8)
+    buttons = [(43, y, 916, y + 35) for y in (235, 280, 325)]
+    for x0, y0, x1, y1 in buttons:
+        cv2.rectangle(screen, (x0, y0), (x1, y1), (181, 81, 63), -1)
+    assert not arm_cover(cv2.cvtColor(screen, cv2.COLOR_BGR2GRAY)).any()  # no arm, no mask
+    _draw_arm(screen, (180, -40), (440, 330), 130)
+    truth = np.zeros(screen.shape[:2], np.uint8)
+    cv2.line(truth, (180, -40), (440, 330), 1, 130)
+    on_arm = truth.astype(bool)
+    mask = arm_cover(cv2.cvtColor(screen, cv2.COLOR_BGR2GRAY))
+    assert mask[on_arm].mean() > 0.8 and mask[~on_arm].mean() < 0.05
+    boxes = detect_non_text(screen)
+    for x0, y0, x1, y1 in buttons:
+        assert any(abs(b[0] - x0) <= 3 and abs(b[1] - y0) <= 3 and abs(b[2] - x1) <= 3 for b in boxes)
+    for x0, y0, x1, y1 in boxes:  # nothing is left of the arm itself
+        assert on_arm[y0:y1, x0:x1].mean() < 0.5
 
 
 def test_a_faint_outline_on_a_dark_theme_is_found() -> None:

@@ -124,6 +124,9 @@ def detect_non_text(screen: BgrImage, config: WidgetConfig | None = None) -> Box
     grey = np.asarray(cv2.GaussianBlur(cv2.cvtColor(image, cv2.COLOR_BGR2GRAY), (3, 3), 0), np.uint8)
     high = _edge_threshold(grey)
     edges = cv2.Canny(grey, high / 3, high)
+    # the arm's outline and stripes would join the widgets it reaches over into one contour with it
+    arm = arm_cover(grey)
+    edges[arm] = 0
     # the bezel's outline would join every widget the screen's edge cuts (a button under the
     # housing) into one contour around the screen
     edge = BEZEL_PX
@@ -162,7 +165,107 @@ def detect_non_text(screen: BgrImage, config: WidgetConfig | None = None) -> Box
     kept = kept[[not _long_slant(contours[int(i)]) for i in kept]]
     unlit = float(np.percentile(grey[::2, ::2], 0.5))
     kept = kept[[not _is_cutout(grey, boxes[int(i)], unlit) for i in kept]]
-    return apply_nesting_rule(boxes[kept], config.nest_threshold)
+    found = boxes[kept]
+    if arm.any():
+        found = _join_across(found[[not _mostly_in(arm, b) for b in found]], arm)
+    return apply_nesting_rule(found, config.nest_threshold)
+
+
+ARM_SCALE = 4  # the arm is looked for at a quarter of the screen's size, where its blurred edges are sharp
+
+_Edge = tuple[NDArray[np.float64], NDArray[np.float64], float]  # start, end (small px), angle (degrees)
+
+
+def arm_cover(grey: NDArray[np.uint8]) -> NDArray[np.bool_]:
+    """Where the arm reaching over the screen covers it: the bands between two long edges parallel
+    to each other and slanting across the screen (a link's outline, its highlight stripe), grown over
+    what around them has the link's grey, up to half a link's width (its round end, where widgets it
+    lies on broke its edges). A screen's layout is drawn square to it, so it has no such edges; an arm
+    square to the screen is not seen."""
+    h, w = grey.shape
+    small = np.asarray(
+        cv2.resize(grey, (w // ARM_SCALE, h // ARM_SCALE), interpolation=cv2.INTER_AREA), np.uint8
+    )
+    edges = _slanting_edges(small)
+    widest = 0.35 * min(small.shape)  # a link is narrower than a third of the screen
+    bands = np.zeros(small.shape, np.uint8)
+    reach = 0.0
+    for k, (a0, a1, a_angle) in enumerate(edges):
+        along = (a1 - a0) / np.linalg.norm(a1 - a0)
+        normal = np.array([-along[1], along[0]])
+        span_a = (0.0, float(np.dot(a1 - a0, along)))
+        for b0, b1, b_angle in edges[k + 1 :]:
+            turn = abs(a_angle - b_angle)
+            offset = float(np.dot((b0 + b1) / 2 - a0, normal))
+            if min(turn, 180 - turn) > 4 or not 2 <= abs(offset) <= widest:
+                continue
+            span_b = sorted((float(np.dot(b0 - a0, along)), float(np.dot(b1 - a0, along))))
+            shared = min(span_a[1], span_b[1]) - max(span_a[0], span_b[0])
+            if shared < 0.5 * min(span_a[1] - span_a[0], span_b[1] - span_b[0]):
+                continue  # one after the other along a line, not the two sides of one band
+            first, last = min(span_a[0], span_b[0]), max(span_a[1], span_b[1])
+            near_side = [a0 + along * first, a0 + along * last]
+            band = np.array([*near_side, near_side[1] + normal * offset, near_side[0] + normal * offset])
+            cv2.fillPoly(bands, [np.round(band).astype(np.int32)], 1)
+            reach = max(reach, abs(offset) / 2)
+    if not bands.any():
+        return np.zeros((h, w), bool)
+    link = np.abs(small.astype(np.int16) - int(np.median(small[bands > 0]))) <= 10
+    cover = bands > 0
+    for _ in range(round(reach)):
+        cover |= cv2.dilate(cover.astype(np.uint8), np.ones((3, 3), np.uint8)).astype(bool) & link
+    full = cv2.resize(cover.astype(np.uint8), (w, h), interpolation=cv2.INTER_NEAREST)
+    return cv2.dilate(full, np.ones((9, 9), np.uint8)).astype(bool)  # its blurred rim
+
+
+def _slanting_edges(small: NDArray[np.uint8]) -> list[_Edge]:
+    """Straight edges of at least 15 % of the shorter side, 5 degrees or more off square."""
+    length = max(8, round(0.15 * min(small.shape)))
+    found = cv2.HoughLinesP(
+        cv2.Canny(small, 10, 30), 1, np.pi / 180, threshold=length // 2, minLineLength=length, maxLineGap=2
+    )
+    edges: list[_Edge] = []
+    for x0, y0, x1, y1 in [] if found is None else found.reshape(-1, 4).astype(np.float64):
+        angle = float(np.degrees(np.arctan2(y1 - y0, x1 - x0)) % 180)
+        if min(angle % 90, 90 - angle % 90) >= 5:  # text's tops and the layout's edges are square
+            edges.append((np.array([x0, y0]), np.array([x1, y1]), angle))
+    return edges
+
+
+def _join_across(boxes: Boxes, arm: NDArray[np.bool_]) -> Boxes:
+    """The pieces of a widget the arm lies across are one box: two boxes of one row (or column),
+    their ends within 3 px (or 15 % of their height), with the arm over most of what is between them."""
+    group = list(range(len(boxes)))
+
+    def root(i: int) -> int:
+        while group[i] != i:
+            i = group[i]
+        return i
+
+    x0, y0, x1, y1 = (boxes[:, k] for k in range(4))
+    for side_by_side in (True, False):
+        start, end = (x0, x1) if side_by_side else (y0, y1)
+        low, high = (y0, y1) if side_by_side else (x0, x1)  # the extent the two share
+        # the arm's blurred rim may stay on a piece, a few px past the widget
+        slack = np.maximum(3, 0.15 * np.minimum((high - low)[:, None], (high - low)[None, :]))
+        aligned = (np.abs(low[:, None] - low[None, :]) <= slack) & (
+            np.abs(high[:, None] - high[None, :]) <= slack
+        )
+        for i, j in zip(*np.nonzero((end[:, None] <= start[None, :]) & aligned), strict=True):
+            between = arm[y0[i] : y1[i], x1[i] : x0[j]] if side_by_side else arm[y1[i] : y0[j], x0[i] : x1[i]]
+            if between.size and between.mean() >= 0.7:
+                group[root(int(j))] = root(int(i))
+    members: dict[int, list[int]] = {}
+    for i in range(len(boxes)):
+        members.setdefault(root(i), []).append(i)
+    joined = [np.concatenate([boxes[m, :2].min(axis=0), boxes[m, 2:].max(axis=0)]) for m in members.values()]
+    return np.array(joined, np.int64).reshape(-1, 4)
+
+
+def _mostly_in(mask: NDArray[np.bool_], box: NDArray[np.int64]) -> bool:
+    x0, y0, x1, y1 = (int(v) for v in box)
+    patch = mask[y0:y1, x0:x1]
+    return bool(patch.size and patch.mean() >= 0.5)
 
 
 def _is_cutout(grey: NDArray[np.uint8], box: NDArray[np.int64], unlit: float) -> bool:
