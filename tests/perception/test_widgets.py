@@ -398,7 +398,7 @@ def test_a_slider_and_the_label_above_its_start_are_one_widget() -> None:
     title = (WidgetKind.TEXT, ScreenBox(0.05, 0.05, 0.30, 0.07), "Settings", 0.95)  # far above
     other = (WidgetKind.SLIDER, ScreenBox(0.05, 0.500, 0.95, 0.515), "", 1.0)
     caption = (WidgetKind.TEXT, ScreenBox(0.50, 0.475, 0.70, 0.492), "Bass", 0.95)  # not at its start
-    out = attach_labels([slider, label, title, other, caption])
+    out = attach_labels([slider, label, title, other, caption], 540 / 1170)
     assert (WidgetKind.SLIDER, ScreenBox(0.05, 0.275, 0.95, 0.315), "Volume 50", 0.95) in out
     assert title in out and other in out and caption in out and len(out) == 4
 
@@ -413,6 +413,43 @@ def test_a_checkbox_at_its_row_s_end_is_a_toggle() -> None:
     assert guess_kind(screen, box, False, tab_caption) is WidgetKind.BUTTON
     inner = _Raw((883, 303, 910, 330), "", 1.0, True)  # the contour along the outline's inner edge
     assert guess_kind(screen, inner, False, row_label) is WidgetKind.SWITCH
+
+
+def test_a_blurred_dark_checkbox_is_a_toggle_and_a_status_icon_is_not() -> None:
+    # 441 x 960 px (a dark phone, bench seed 0 #82): a 24 px checkbox whose outline the webcam
+    # blurs to 38 levels over the page, 4 px inside its contour's box, which is 31 px (7 % of the width)
+    screen = np.full((960, 441, 3), 32, np.uint8)
+    cv2.rectangle(screen, (388, 367), (411, 390), (80, 80, 80), 3)
+    cv2.rectangle(screen, (379, 8), (402, 31), (80, 80, 80), 3)  # a battery's outline, in the status bar
+    screen = np.asarray(cv2.GaussianBlur(screen, (0, 0), 2), np.uint8)
+    box = _Raw((385, 363, 416, 393), "", 1.0, True)
+    label = np.array([[20, 368, 120, 388]])  # "I am vegan", read, at the row's start
+    assert guess_kind(screen, box, False, label) is WidgetKind.SWITCH
+    battery = _Raw((376, 4, 407, 35), "", 1.0, True)
+    clock = np.array([[20, 9, 80, 30]])
+    assert guess_kind(screen, battery, False, clock) is WidgetKind.BUTTON
+
+
+def test_a_checkbox_takes_an_unread_label_centred_on_its_row() -> None:
+    # 960 x 571 px (an HMI): "Show tutorial", too small to read, boxed as a line 81 x 12 px at the
+    # row's start; the checkbox 19 px at its end, 0.8 of the width away
+    w, h = 960, 571
+    screen = np.full((h, w, 3), 245, np.uint8)
+    cv2.rectangle(screen, (892, 109), (908, 124), (120, 120, 120), 2)
+    checkbox = _Raw((890, 108, 910, 125), "", 1.0, True)
+    unread = np.array([[42, 111, 123, 123]])
+    assert guess_kind(screen, checkbox, False, None, unread) is WidgetKind.SWITCH
+    below = np.array([[42, 126, 123, 138]])  # a line on the row below is no label
+    assert guess_kind(screen, checkbox, False, None, below) is WidgetKind.BUTTON
+    toggle = (WidgetKind.SWITCH, ScreenBox(890 / w, 108 / h, 910 / w, 125 / h), "", 1.0)
+    line = (WidgetKind.SLIDER, ScreenBox(42 / w, 111 / h, 123 / w, 123 / h), "", 1.0)
+    assert attach_labels([line, toggle], w / h) == [
+        (WidgetKind.SWITCH, ScreenBox(42 / w, 108 / h, 910 / w, 125 / h), "", 1.0)
+    ]
+    # a squat blob taken for a switch (an unread tab caption) takes no unread line beside it
+    caption = (WidgetKind.SWITCH, ScreenBox(400 / w, 530 / h, 440 / w, 545 / h), "", 1.0)
+    other = (WidgetKind.SLIDER, ScreenBox(100 / w, 531 / h, 180 / w, 544 / h), "", 1.0)
+    assert attach_labels([other, caption], w / h) == [other, caption]
 
 
 def test_a_speck_with_no_text_is_no_widget() -> None:
@@ -482,8 +519,8 @@ def test_the_arm_reaching_over_buttons_is_masked_and_the_pieces_it_leaves_are_on
     mask = arm_cover(cv2.cvtColor(screen, cv2.COLOR_BGR2GRAY))
     assert mask[on_arm].mean() > 0.8 and mask[~on_arm].mean() < 0.05
     boxes = detect_non_text(screen)
-    for x0, y0, x1, y1 in buttons:
-        assert any(abs(b[0] - x0) <= 3 and abs(b[1] - y0) <= 3 and abs(b[2] - x1) <= 3 for b in boxes)
+    for button in buttons:  # the arm's blurred rim may stay on a piece, a few px below it
+        assert any((np.abs(b - np.array(button)) <= (3, 3, 3, 6)).all() for b in boxes)
     for x0, y0, x1, y1 in boxes:  # nothing is left of the arm itself
         assert on_arm[y0:y1, x0:x1].mean() < 0.5
 

@@ -547,8 +547,18 @@ def join_unread_text(raws: list[_Raw], size: tuple[int, int]) -> list[_Raw]:
 # ---------------------------------------------------------------------------------------------- kinds
 
 
-def guess_kind(screen: BgrImage, raw: _Raw, keyboard_rows: bool, labels: Boxes | None = None) -> WidgetKind:
-    """The widget kind from appearance: fill, outline, shape, texture, text."""
+STATUS_BAR = 0.05  # of the screen's height: the band at its top where the status icons are
+
+
+def guess_kind(
+    screen: BgrImage,
+    raw: _Raw,
+    keyboard_rows: bool,
+    labels: Boxes | None = None,
+    unread_labels: Boxes | None = None,
+) -> WidgetKind:
+    """The widget kind from appearance: fill, outline, shape, texture, text; ``labels``: the boxes of
+    the texts read, ``unread_labels``: of lines the OCR could not read (for a checkbox's label)."""
     h, w = screen.shape[:2]
     x0, y0, x1, y1 = raw.box
     bw, bh = max(1, x1 - x0), max(1, y1 - y0)
@@ -593,9 +603,10 @@ def guess_kind(screen: BgrImage, raw: _Raw, keyboard_rows: bool, labels: Boxes |
         return WidgetKind.SWITCH
     if (
         0.8 <= aspect <= 1.25
-        and bw < 0.07 * w
+        and bw < 0.08 * w
+        and y0 > STATUS_BAR * h  # a status bar's outlined icons (a battery) are no checkboxes
         and _is_checkbox(screen, raw.box)
-        and _has_label_beside(raw.box, labels, w)
+        and _has_label_beside(raw.box, labels, w, unread_labels)
     ):
         return WidgetKind.SWITCH
     if texture > 25 and bw * bh > 0.01 * w * h:
@@ -605,21 +616,27 @@ def guess_kind(screen: BgrImage, raw: _Raw, keyboard_rows: bool, labels: Boxes |
     return WidgetKind.BUTTON
 
 
-def _has_label_beside(box: Box, labels: Boxes | None, width: int) -> bool:
+def _has_label_beside(box: Box, labels: Boxes | None, width: int, unread: Boxes | None = None) -> bool:
     """A checkbox sits on the row of its label: before it, close, or at the row's end, up to 3/4 of
-    the screen's ``width`` right of it (as attach_labels joins them); an icon usually does not."""
-    if labels is None or len(labels) == 0:
-        return False
+    the screen's ``width`` right of it (as attach_labels joins them); an icon usually does not. An
+    ``unread`` label (a line the OCR could not read) counts only at the row's end, centred on it."""
     x0, y0, x1, y1 = box
     size = x1 - x0
-    same_row = (np.minimum(labels[:, 3], y1) - np.maximum(labels[:, 1], y0)) > 0.5 * (y1 - y0)
-    after = (labels[:, 0] >= x1) & (labels[:, 0] - x1 < 3 * size)
-    # far from it only on its very row: centred on each other (not the caption of the tab beside)
-    centred = (np.abs(labels[:, 1] + labels[:, 3] - y0 - y1) / 2 < 0.25 * (y1 - y0)) & (
-        (labels[:, 3] - labels[:, 1]) <= 2 * (y1 - y0)
+
+    def on_row(found: Boxes, close_after: bool) -> bool:
+        same_row = (np.minimum(found[:, 3], y1) - np.maximum(found[:, 1], y0)) > 0.5 * (y1 - y0)
+        after = close_after & (found[:, 0] >= x1) & (found[:, 0] - x1 < 3 * size)
+        # far from it only on its very row: centred on each other (not the caption of the tab beside)
+        centred = (np.abs(found[:, 1] + found[:, 3] - y0 - y1) / 2 < 0.25 * (y1 - y0)) & (
+            (found[:, 3] - found[:, 1]) <= 2 * (y1 - y0)
+        )
+        before = (found[:, 2] <= x0) & (x0 - found[:, 2] < 0.9 * width) & centred
+        return bool((same_row & (after | before)).any())
+
+    return any(
+        found is not None and len(found) and on_row(found, close_after)
+        for found, close_after in ((labels, True), (unread, False))
     )
-    before = (labels[:, 2] <= x0) & (x0 - labels[:, 2] < 0.75 * width) & centred
-    return bool((same_row & (after | before)).any())
 
 
 _SHAPE_GLYPHS = frozenset("□口○〇◯OoD0■●")
@@ -652,9 +669,9 @@ def _is_checkbox(screen: BgrImage, box: Box) -> bool:
                 grey[k : -k or None, -1 - k],
             ]
         )
-        for k in range(4)
+        for k in range(max(4, min(grey.shape) // 4))
     ]
-    return max(abs(float(r.mean()) - float(centre.mean())) for r in rings) > 30
+    return max(abs(float(r.mean()) - float(centre.mean())) for r in rings) > 22
 
 
 KEY_PITCH = 0.06  # of the screen width: letters this far apart are a keyboard's keys, not a word
@@ -693,19 +710,31 @@ def _keyboard_present(lines: list[TextLine], size: tuple[int, int]) -> bool:
 
 
 def attach_labels(
-    found: list[tuple[WidgetKind, ScreenBox, str, float]],
+    found: list[tuple[WidgetKind, ScreenBox, str, float]], screen_aspect: float
 ) -> list[tuple[WidgetKind, ScreenBox, str, float]]:
     """A switch or checkbox and the text on its row, left of it, are one widget (a settings row):
-    tapping the row toggles it, and the label says what it toggles. So are a slider and the text
-    just above its start."""
+    tapping the row toggles it, and the label says what it toggles; the label may be unread (boxed
+    by the edge detector as a line). So are a slider and the text just above its start.
+    ``screen_aspect``: the screen's width / height in px."""
     texts = [i for i, f in enumerate(found) if f[0] is WidgetKind.TEXT]
+    lines = [
+        i
+        for i, (k, b, t, _) in enumerate(found)
+        if k is not WidgetKind.TEXT and not t and _unread_line(b, screen_aspect)
+    ]
     used: set[int] = set()
     out: list[tuple[WidgetKind, ScreenBox, str, float]] = []
     for kind, box, text, confidence in found:
         if kind in (WidgetKind.SWITCH, WidgetKind.SLIDER) and not text:
             best, best_gap = -1, np.inf
-            for i in texts:
-                gap = _label_gap(kind, box, found[i][1])
+            # an unread line is a checkbox's label only, centred on its row: squat blobs taken for
+            # switches are as often unread captions (a tab bar's), each on the row of the next
+            square = 0.8 <= box.width * screen_aspect / max(box.height, 1e-9) <= 1.25
+            for i in texts + lines if kind is WidgetKind.SWITCH and square else texts:
+                label = found[i][1]
+                if i in lines and abs(label.center.y - box.center.y) > 0.25 * box.height:
+                    continue
+                gap = _label_gap(kind, box, label)
                 if i not in used and gap is not None and gap < best_gap:
                     best, best_gap = i, gap
             if best >= 0:
@@ -723,6 +752,20 @@ def attach_labels(
     return [f for i, f in enumerate(out) if i not in used]  # out[i] stands for found[i]
 
 
+def _fraction(box: Box, size: tuple[int, int]) -> ScreenBox:
+    """A box in screen px as fractions of the screen, clipped to it."""
+    w, h = size
+    x0, y0, x1, y1 = box
+    return ScreenBox(max(0.0, x0 / w), max(0.0, y0 / h), min(1.0, x1 / w), min(1.0, y1 / h))
+
+
+def _unread_line(box: ScreenBox, screen_aspect: float) -> bool:
+    """A box shaped like a short line of text: 2 to 12 times as wide as tall (a slider's track is
+    longer), under 4 % of the screen's height."""
+    aspect = box.width * screen_aspect / max(box.height, 1e-9)
+    return 2.0 <= aspect <= 12.0 and box.height < 0.04
+
+
 def _label_gap(kind: WidgetKind, control: ScreenBox, label: ScreenBox) -> float | None:
     """How far ``label`` is from the switch or slider ``control`` it may name, None if it names
     none: a switch's label is on its row, left of it within 3/4 of the screen's width; a slider's
@@ -730,7 +773,7 @@ def _label_gap(kind: WidgetKind, control: ScreenBox, label: ScreenBox) -> float 
     if kind is WidgetKind.SWITCH:
         overlap = min(label.y1, control.y1) - max(label.y0, control.y0)
         gap = control.x0 - label.x1
-        return gap if overlap > 0.5 * min(label.height, control.height) and 0 <= gap < 0.75 else None
+        return gap if overlap > 0.5 * min(label.height, control.height) and 0 <= gap < 0.9 else None
     gap = control.y0 - label.y1
     at_start = abs(label.x0 - control.x0) <= 0.04 and label.x1 <= control.x1  # 0.04 of the width
     return gap if at_start and -0.5 * label.height <= gap < label.height else None
@@ -994,12 +1037,15 @@ class WidgetExtractor:
         # a label is a word or more (a lone character may be an icon read as one)
         words = [t.box for t in lines if sum(c.isalnum() for c in t.text) >= 2]
         labels = np.array(words, np.int64).reshape(-1, 4)
+        unread = [r.box for r in raws if not r.text and _unread_line(_fraction(r.box, (w, h)), w / h)]
+        unread_labels = np.array(unread, np.int64).reshape(-1, 4)
         found = []
         for raw in raws:
             x0, y0, x1, y1 = raw.box if raw.has_frame or not raw.text else ink_box(image, raw.box)
-            box = ScreenBox(max(0.0, x0 / w), max(0.0, y0 / h), min(1.0, x1 / w), min(1.0, y1 / h))
-            found.append((guess_kind(image, raw, keyboard, labels), box, raw.text, raw.confidence))
-        found = group_list_rows(attach_captions(attach_labels(found), w / h), w / h)
+            box = _fraction((x0, y0, x1, y1), (w, h))
+            kind = guess_kind(image, raw, keyboard, labels, unread_labels)
+            found.append((kind, box, raw.text, raw.confidence))
+        found = group_list_rows(attach_captions(attach_labels(found, w / h), w / h), w / h)
         smallest = self.config.min_widget_fraction * min(w, h)
         found = [f for f in found if f[2] or max(f[1].width * w, f[1].height * h) >= smallest]
         found.sort(key=lambda f: (round(f[1].y0, 3), f[1].x0))
