@@ -277,6 +277,23 @@ def test_short_subtitles_boxed_alike_are_their_rows_texts() -> None:
     assert all(f[0] is WidgetKind.LIST and f[1].y1 * h == pytest.approx(f[1].y0 * h + 46) for f in out)
 
 
+def test_the_letters_of_an_unread_subtitle_are_their_row_s() -> None:
+    # 449 x 960 px (a dark list, bench seed 0 #63): "$2 per kg", unread, boxed letter by letter
+    w, h = 449, 960
+    found = []
+    for k, title in enumerate(("Apples", "Bread")):
+        y = 319 + 79 * k
+        found.append((WidgetKind.BUTTON, ScreenBox(21 / w, y / h, 52 / w, (y + 32) / h), "", 1.0))
+        found.append((WidgetKind.TEXT, ScreenBox(66 / w, y / h, 140 / w, (y + 18) / h), title, 0.95))
+        for x in (68, 93, 133):
+            found.append(
+                (WidgetKind.BUTTON, ScreenBox(x / w, (y + 24) / h, (x + 10) / w, (y + 37) / h), "", 1.0)
+            )
+    out = group_list_rows(found, w / h)
+    assert [(f[0], f[2]) for f in out] == [(WidgetKind.LIST, "Apples"), (WidgetKind.LIST, "Bread")]
+    assert out[0][1].y1 * h == pytest.approx(319 + 37)
+
+
 def test_the_tabs_under_a_list_are_no_row_of_it() -> None:
     aspect = 540 / 1170
     found = []

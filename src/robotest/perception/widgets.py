@@ -908,9 +908,11 @@ def group_list_rows(
             box = found[j][1]
             on_row = min(box.y1, bottom) - max(box.y0, top) >= 0.8 * box.height
             # a row's texts are lines, wider than tall (a title over its subtitle may be one box,
-            # up to twice the icon's height); a captioned icon beside it is a tab, not its text
+            # up to twice the icon's height); a captioned icon beside it is a tab, not its text;
+            # the letters of an unread subtitle, boxed one by one, are of the row as well
             line = box.width * screen_aspect > box.height and box.height <= 2.5 * icon.height
-            if j not in taken and on_row and line and icon.x0 <= box.x0 <= reach:
+            letter = not found[j][2] and box.height <= 0.6 * icon.height
+            if j not in taken and on_row and (line or letter) and icon.x0 <= box.x0 <= reach:
                 members.append(j)
                 reach = max(reach, box.x1 + size)
         # a text on the row, read or boxed as a line (wider than tall): not a grid of icons
