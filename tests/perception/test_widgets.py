@@ -13,6 +13,7 @@ from robotest.perception.types import WidgetKind
 from robotest.perception.widgets import (
     WidgetConfig,
     WidgetExtractor,
+    _is_cutout,
     _Raw,
     apply_nesting_rule,
     arm_cover,
@@ -407,6 +408,22 @@ def test_a_front_camera_s_hole_is_no_widget_but_a_dark_round_button_is() -> None
         assert any(abs((b[0] + b[2]) / 2 - 220) <= 2 and abs((b[1] + b[3]) / 2 - 930) <= 2 for b in boxes), (
             page
         )
+
+
+def test_a_notch_is_a_cutout_but_a_dark_button_in_the_app_bar_is_not() -> None:
+    # 444 x 960 px (bench seed 0 #17): the notch, unlit, hangs from the top edge's middle between the
+    # status bar's two ends into a blue app bar; the edges see its lower outline, a U 34-66 px down
+    screen = np.full((960, 444, 3), 235, np.uint8)
+    screen[36:120] = (181, 81, 63)
+    cv2.rectangle(screen, (150, 0), (315, 63), (20, 20, 20), -1)
+    cv2.rectangle(screen, (380, 60), (420, 100), (60, 60, 60), -1)  # a dark button, at the bar's end
+    cv2.rectangle(screen, (20, 40), (110, 63), (20, 20, 20), -1)  # a black chip, at its start
+    grey = cv2.cvtColor(cv2.GaussianBlur(screen, (0, 0), 1.5), cv2.COLOR_BGR2GRAY)
+    unlit = float(np.percentile(grey, 0.5))
+    assert _is_cutout(grey, np.array([149, 34, 316, 66]), unlit)
+    assert not _is_cutout(grey, np.array([379, 59, 421, 101]), unlit)
+    # as dark as the notch, but off the edge's middle: the app bar's
+    assert not _is_cutout(grey, np.array([19, 39, 111, 64]), unlit)
 
 
 def test_a_slider_and_the_label_above_its_start_are_one_widget() -> None:

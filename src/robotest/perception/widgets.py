@@ -269,15 +269,18 @@ def _mostly_in(mask: NDArray[np.bool_], box: NDArray[np.int64]) -> bool:
 
 
 def _is_cutout(grey: NDArray[np.uint8], box: NDArray[np.int64], unlit: float) -> bool:
-    """A round blob as dark as the darkest of the screen, filled, on a brighter surround, by the
-    screen's top edge (or a side, on a landscape screen): the front camera's hole, where the display
-    lights nothing. Elsewhere such a blob may be a button (a navigation bar's dark home button).
-    ``unlit``: the screen's darkest grey level (a low percentile)."""
+    """A blob as dark as the darkest of the screen, on a brighter surround, by the screen's top edge
+    (or a side, on a landscape screen): where the display lights nothing, the front camera's round
+    hole or the notch (a wide one, in the middle of the edge). Elsewhere such a blob may be a button
+    (a navigation bar's dark home button). ``unlit``: the screen's darkest grey level (a low
+    percentile)."""
     x0, y0, x1, y1 = (int(v) for v in box)
     bw, bh = x1 - x0, y1 - y0
     h, w = grey.shape
+    round_hole = 0.75 <= bw / max(bh, 1) <= 1.33 and min(bw, bh) >= 6
     by_camera = y1 <= 0.08 * h or (w > h and (x1 <= 0.08 * w or x0 >= 0.92 * w))
-    if not by_camera or not 0.75 <= bw / max(bh, 1) <= 1.33 or min(bw, bh) < 6:
+    notch = bw > 1.5 * bh and y1 <= 0.1 * h and abs((x0 + x1) / 2 - w / 2) <= 0.05 * w
+    if not ((by_camera and round_hole) or notch):
         return False
     ring = _surround(grey, (x0, y0, x1, y1), 2, 6)
     if ring.size == 0:
@@ -287,8 +290,9 @@ def _is_cutout(grey: NDArray[np.uint8], box: NDArray[np.int64], unlit: float) ->
     surround = float(np.median(ring))
     if centre > unlit + 20 or surround - centre < 15:
         return False
-    dark = float((patch < (centre + surround) / 2).mean())  # a disc fills pi/4 of its box
-    return 0.6 <= dark <= 0.92
+    dark = float((patch < (centre + surround) / 2).mean())
+    # a disc fills pi/4 of its box; a notch's rounded corners leave less of its box bright
+    return 0.6 <= dark <= (0.92 if round_hole and not notch else 0.98)
 
 
 def _surround(grey: NDArray[np.uint8], box: Box, near: int, far: int) -> NDArray[np.uint8]:
