@@ -418,7 +418,7 @@ def test_a_notch_is_a_cutout_but_a_dark_button_in_the_app_bar_is_not() -> None:
     cv2.rectangle(screen, (150, 0), (315, 63), (20, 20, 20), -1)
     cv2.rectangle(screen, (380, 60), (420, 100), (60, 60, 60), -1)  # a dark button, at the bar's end
     cv2.rectangle(screen, (20, 40), (110, 63), (20, 20, 20), -1)  # a black chip, at its start
-    grey = cv2.cvtColor(cv2.GaussianBlur(screen, (0, 0), 1.5), cv2.COLOR_BGR2GRAY)
+    grey = np.asarray(cv2.cvtColor(cv2.GaussianBlur(screen, (0, 0), 1.5), cv2.COLOR_BGR2GRAY), np.uint8)
     unlit = float(np.percentile(grey, 0.5))
     assert _is_cutout(grey, np.array([149, 34, 316, 66]), unlit)
     assert not _is_cutout(grey, np.array([379, 59, 421, 101]), unlit)
@@ -529,6 +529,10 @@ def test_the_arm_s_slanting_stripes_are_not_widgets() -> None:
     assert not any(b[1] < 700 and b[3] > 320 for b in boxes)  # nothing spans the stripe
 
 
+def _grey(screen: np.ndarray) -> np.ndarray:
+    return np.asarray(cv2.cvtColor(screen, cv2.COLOR_BGR2GRAY), np.uint8)
+
+
 def _draw_arm(screen: np.ndarray, start: tuple[int, int], end: tuple[int, int], width: int) -> None:
     """A link of the arm as the simulator draws it: a dark round-ended bar with a highlight stripe
     along it; then the camera's blur over all of the screen."""
@@ -545,12 +549,12 @@ def test_the_arm_reaching_over_buttons_is_masked_and_the_pieces_it_leaves_are_on
     buttons = [(43, y, 916, y + 35) for y in (235, 280, 325)]
     for x0, y0, x1, y1 in buttons:
         cv2.rectangle(screen, (x0, y0), (x1, y1), (181, 81, 63), -1)
-    assert not arm_cover(cv2.cvtColor(screen, cv2.COLOR_BGR2GRAY)).any()  # no arm, no mask
+    assert not arm_cover(_grey(screen)).any()  # no arm, no mask
     _draw_arm(screen, (180, -40), (440, 330), 130)
     truth = np.zeros(screen.shape[:2], np.uint8)
     cv2.line(truth, (180, -40), (440, 330), 1, 130)
     on_arm = truth.astype(bool)
-    mask = arm_cover(cv2.cvtColor(screen, cv2.COLOR_BGR2GRAY))
+    mask = arm_cover(_grey(screen))
     assert mask[on_arm].mean() > 0.8 and mask[~on_arm].mean() < 0.05
     boxes = detect_non_text(screen)
     for button in buttons:  # the arm's blurred rim may stay on a piece, a few px below it
