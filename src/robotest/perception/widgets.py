@@ -263,6 +263,7 @@ def _join_across(boxes: Boxes, arm: NDArray[np.bool_]) -> Boxes:
 
 
 def _mostly_in(mask: NDArray[np.bool_], box: NDArray[np.int64]) -> bool:
+    """Whether half or more of ``box`` is in ``mask``."""
     x0, y0, x1, y1 = (int(v) for v in box)
     patch = mask[y0:y1, x0:x1]
     return bool(patch.size and patch.mean() >= 0.5)
@@ -621,9 +622,10 @@ def guess_kind(
 
 
 def _has_label_beside(box: Box, labels: Boxes | None, width: int, unread: Boxes | None = None) -> bool:
-    """A checkbox sits on the row of its label: before it, close, or at the row's end, up to 3/4 of
+    """A checkbox sits on the row of its label: before it, close, or at the row's end, up to 0.9 of
     the screen's ``width`` right of it (as attach_labels joins them); an icon usually does not. An
-    ``unread`` label (a line the OCR could not read) counts only at the row's end, centred on it."""
+    ``unread`` label (a line the OCR could not read) counts only with the checkbox at the row's end,
+    the two centred on each other."""
     x0, y0, x1, y1 = box
     size = x1 - x0
 
@@ -721,11 +723,11 @@ def attach_labels(
     by the edge detector as a line). So are a slider and the text just above its start.
     ``screen_aspect``: the screen's width / height in px."""
     texts = [i for i, f in enumerate(found) if f[0] is WidgetKind.TEXT]
-    lines = [
+    lines = {
         i
         for i, (k, b, t, _) in enumerate(found)
         if k is not WidgetKind.TEXT and not t and _unread_line(b, screen_aspect)
-    ]
+    }
     used: set[int] = set()
     out: list[tuple[WidgetKind, ScreenBox, str, float]] = []
     for kind, box, text, confidence in found:
@@ -734,7 +736,7 @@ def attach_labels(
             # an unread line is a checkbox's label only, centred on its row: squat blobs taken for
             # switches are as often unread captions (a tab bar's), each on the row of the next
             square = 0.8 <= box.width * screen_aspect / max(box.height, 1e-9) <= 1.25
-            for i in texts + lines if kind is WidgetKind.SWITCH and square else texts:
+            for i in texts + sorted(lines) if kind is WidgetKind.SWITCH and square else texts:
                 label = found[i][1]
                 if i in lines and abs(label.center.y - box.center.y) > 0.25 * box.height:
                     continue
@@ -772,7 +774,7 @@ def _unread_line(box: ScreenBox, screen_aspect: float) -> bool:
 
 def _label_gap(kind: WidgetKind, control: ScreenBox, label: ScreenBox) -> float | None:
     """How far ``label`` is from the switch or slider ``control`` it may name, None if it names
-    none: a switch's label is on its row, left of it within 3/4 of the screen's width; a slider's
+    none: a switch's label is on its row, left of it within 0.9 of the screen's width; a slider's
     is above its start, within a text height."""
     if kind is WidgetKind.SWITCH:
         overlap = min(label.y1, control.y1) - max(label.y0, control.y0)
