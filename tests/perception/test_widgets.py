@@ -383,6 +383,20 @@ def test_a_button_framing_a_row_of_texts_is_one_widget_and_a_card_s_lines_are_tw
     ]
 
 
+def test_an_icon_read_as_a_letter_takes_the_icon_s_outline_not_the_ocr_s_wide_box() -> None:
+    # 429 x 960 px (a tab bar, bench seed 0 #3): a bar chart read as "山", boxed 134 px wide with
+    # the gap up to the next tab's gear; the edge detector outlines the chart, 32 px, and its bars
+    size = (429, 960)
+    chart = TextLine("山", (15, 838, 149, 906), 0.98, ())
+    boxes = np.array([[35, 859, 67, 892], [36, 877, 43, 890], [47, 860, 56, 883], [138, 849, 185, 896]])
+    raws = merge_text_and_boxes([chart], boxes, size, WidgetConfig())
+    assert (35, 859, 67, 892) in [r.box for r in raws if r.text == "山"]
+    # a word keeps the box the OCR gave it
+    word = TextLine("Tab", (15, 838, 149, 906), 0.98, ())
+    raws = merge_text_and_boxes([word], boxes, size, WidgetConfig())
+    assert (15, 838, 149, 906) in [r.box for r in raws if r.text == "Tab"]
+
+
 def test_the_pieces_of_a_line_the_ocr_could_not_read_are_one_text() -> None:
     size = (440, 960)
     words = [(30, 400, 80, 414), (86, 401, 110, 414), (116, 400, 170, 415)]  # a word's gap apart

@@ -423,7 +423,7 @@ def merge_text_and_boxes(
     """One widget per text (framed by the smallest widget-sized box around it, if any) plus every
     non-text box that holds no text and is not a glyph of one."""
     w, h = size
-    text_boxes = np.array([t.box for t in lines], np.int64).reshape(-1, 4)
+    text_boxes = _lone_characters_to_glyphs(lines, boxes)
     n_boxes = len(boxes)
     areas = box_areas(boxes) if n_boxes else np.zeros(0)
     holds_box = containment(boxes)  # [i, j]: box j lies in box i
@@ -455,7 +455,8 @@ def merge_text_and_boxes(
                 confidence = min(lines[k].confidence for k in members)
                 raws.append(_Raw((x0, y0, x1, y1), text, confidence, True))
             elif i not in in_frame:
-                raws.append(_Raw(line.box, line.text, line.confidence, False))
+                x0, y0, x1, y1 = (int(v) for v in text_boxes[i])
+                raws.append(_Raw((x0, y0, x1, y1), line.text, line.confidence, False))
         # the outer edge of a framing outline goes with the text (a text field's border gives two
         # contours), and so does whatever lies inside either (a button's shading)
         absorbed = np.zeros(n_boxes, bool)
@@ -491,6 +492,21 @@ def merge_text_and_boxes(
             x0, y0, x1, y1 = (int(v) for v in box)
             raws.append(_Raw((x0, y0, x1, y1), "", 1.0, True))
     return raws
+
+
+def _lone_characters_to_glyphs(lines: list[TextLine], boxes: Boxes) -> Boxes:
+    """The texts' boxes, a lone character's wider than tall shrunk to the non-text boxes in it: the
+    OCR reads an icon as a letter ("山" for a bar chart) and boxes it with the gap beside it, as wide
+    as a word, while the edge detector outlines the icon itself."""
+    text_boxes = np.array([t.box for t in lines], np.int64).reshape(-1, 4)
+    for i, line in enumerate(lines):
+        x0, y0, x1, y1 = line.box
+        if len(line.text.strip()) != 1 or x1 - x0 <= 1.5 * (y1 - y0) or not len(boxes):
+            continue
+        inside = boxes[_overlap_fraction(boxes, text_boxes[i : i + 1])[:, 0] > 0.9]
+        if len(inside):
+            text_boxes[i] = np.concatenate([inside[:, :2].min(axis=0), inside[:, 2:].max(axis=0)])
+    return text_boxes
 
 
 def _holds_one_row(held: NDArray[np.bool_], text_boxes: Boxes) -> NDArray[np.bool_]:
