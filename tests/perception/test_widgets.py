@@ -335,6 +335,16 @@ def test_a_text_box_is_shrunk_to_its_ink() -> None:
     status[0:3] = 150  # the bezel's blur along the screen's top edge, caught in a status text's box
     status[8:20, 250:290] = 30
     assert ink_box(status, (245, 0, 295, 24)) == (250, 8, 290, 20)
+    # a status text's box reaching into the app bar below it (bench seed 0 #57): the bar differs
+    # from the status bar by 165 levels, the blurred glyphs by 60, under half of it
+    bar = np.full((100, 300, 3), 205, np.uint8)
+    cv2.putText(bar, "87%", (252, 21), cv2.FONT_HERSHEY_SIMPLEX, 0.45, (100, 100, 100), 1)
+    bar = np.asarray(cv2.GaussianBlur(bar, (0, 0), 1.0), np.uint8)
+    rows, cols = np.nonzero(np.abs(bar[..., 0].astype(int) - 205) > 30)  # the glyphs' ink
+    bar[27:] = 40
+    found = np.array(ink_box(bar, (245, 3, 295, 34)))
+    glyphs = np.array([cols.min(), rows.min(), cols.max() + 1, rows.max() + 1])
+    assert np.abs(found - glyphs).max() <= 1
 
 
 def test_the_screen_edge_cuts_are_not_widgets() -> None:

@@ -372,7 +372,18 @@ def ink_box(screen: BgrImage, box: Box) -> Box:
     strongest = int(np.percentile(difference, 99))
     if strongest < 40:
         return box
-    rows, cols = np.nonzero(_without_edge_bands(difference > strongest // 2))
+    ink = _without_edge_bands(difference > strongest // 2)
+    # a bar's edge caught in the box may differ from it twice as much as the glyphs do: with the
+    # bar's rows left out, the glyphs are ink against what differs most among them
+    band = (difference > strongest // 2) & ~ink
+    bar_rows, bar_cols = band.mean(axis=1) >= 0.6, band.mean(axis=0) >= 0.6
+    inner = grey[~bar_rows][:, ~bar_cols]
+    if inner.size and (bar_rows.any() or bar_cols.any()):
+        apart = np.abs(grey - int(np.median(inner)))
+        glyphs = int(np.percentile(apart[~bar_rows][:, ~bar_cols], 99))
+        if 40 <= glyphs < 0.8 * strongest:
+            ink = (apart > glyphs // 2) & ~bar_rows[:, None] & ~bar_cols[None, :]
+    rows, cols = np.nonzero(ink)
     if len(rows) == 0:
         return box
     return x0 + int(cols.min()), y0 + int(rows.min()), x0 + int(cols.max()) + 1, y0 + int(rows.max()) + 1
