@@ -510,6 +510,25 @@ def test_a_checkbox_takes_an_unread_label_centred_on_its_row() -> None:
     assert attach_labels([other, caption], w / h) == [other, caption]
 
 
+def test_a_toggle_takes_an_unread_label_at_the_other_end_of_its_row() -> None:
+    # 960 x 571 px (an HMI, bench seed 0 #1): "Music", unread, boxed as a line 35 x 10 px at the
+    # row's start; its toggle, 33 x 17 px, at the row's end, nothing between them
+    w, h = 960, 571
+    line = (WidgetKind.BUTTON, ScreenBox(42 / w, 75 / h, 77 / w, 85 / h), "", 1.0)
+    toggle = (WidgetKind.SWITCH, ScreenBox(882 / w, 71 / h, 915 / w, 88 / h), "", 1.0)
+    assert attach_labels([line, toggle], w / h) == [
+        (WidgetKind.SWITCH, ScreenBox(42 / w, 71 / h, 915 / w, 88 / h), "", 1.0)
+    ]
+    # with something between them on the row (an icon), the line is not its label
+    between = (WidgetKind.BUTTON, ScreenBox(400 / w, 72 / h, 420 / w, 88 / h), "", 1.0)
+    assert len(attach_labels([line, between, toggle], w / h)) == 3
+    # a tab bar's unread captions, squat blobs taken for toggles, take none of each other's
+    captions = [
+        (WidgetKind.SWITCH, ScreenBox(x / w, 540 / h, (x + 50) / w, 556 / h), "", 1.0) for x in (60, 440, 850)
+    ]
+    assert attach_labels(captions, w / h) == captions
+
+
 def test_a_speck_with_no_text_is_no_widget() -> None:
     screen = np.full((960, 440, 3), 235, np.uint8)
     cv2.rectangle(screen, (200, 500), (206, 506), (60, 60, 60), -1)  # 7 x 7 px: grain, not a widget

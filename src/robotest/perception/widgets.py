@@ -760,12 +760,14 @@ def attach_labels(
     for kind, box, text, confidence in found:
         if kind in (WidgetKind.SWITCH, WidgetKind.SLIDER) and not text:
             best, best_gap = -1, np.inf
-            # an unread line is a checkbox's label only, centred on its row: squat blobs taken for
-            # switches are as often unread captions (a tab bar's), each on the row of the next
+            # an unread line is a checkbox's label, centred on its row, or a toggle's at the other
+            # end of a settings row with nothing between: squat blobs taken for switches are as
+            # often unread captions (a tab bar's), each on the row of the next
             square = 0.8 <= box.width * screen_aspect / max(box.height, 1e-9) <= 1.25
-            for i in texts + sorted(lines) if kind is WidgetKind.SWITCH and square else texts:
+            for i in texts + sorted(lines) if kind is WidgetKind.SWITCH else texts:
                 label = found[i][1]
-                if i in lines and abs(label.center.y - box.center.y) > 0.25 * box.height:
+                centred = abs(label.center.y - box.center.y) <= 0.25 * box.height
+                if i in lines and not (centred and (square or _row_ends(found, label, box))):
                     continue
                 gap = _label_gap(kind, box, label)
                 if i not in used and gap is not None and gap < best_gap:
@@ -783,6 +785,20 @@ def attach_labels(
                 continue
         out.append((kind, box, text, confidence))
     return [f for i, f in enumerate(out) if i not in used]  # out[i] stands for found[i]
+
+
+def _row_ends(
+    found: list[tuple[WidgetKind, ScreenBox, str, float]], start: ScreenBox, end: ScreenBox
+) -> bool:
+    """Whether ``start`` and ``end`` begin and end a row across the screen (within 10 % of its
+    sides) with nothing of ``found`` on the row between them."""
+    if start.x0 > 0.1 or end.x1 < 0.9:
+        return False
+    for _, box, _, _ in found:
+        on_row = min(box.y1, end.y1) - max(box.y0, end.y0) > 0.5 * min(box.height, end.height)
+        if on_row and box.x0 >= start.x1 and box.x1 <= end.x0:
+            return False
+    return True
 
 
 def _fraction(box: Box, size: tuple[int, int]) -> ScreenBox:
