@@ -347,10 +347,11 @@ def test_a_text_box_is_shrunk_to_its_ink() -> None:
     assert np.abs(found - glyphs).max() <= 1
 
 
-def test_the_screen_edge_cuts_are_not_widgets() -> None:
+def test_what_the_top_or_bottom_edge_cuts_is_no_widget_but_what_a_side_does_is() -> None:
     screen = np.full((960, 440, 3), 235, np.uint8)
     screen[:22, :22] = 0  # a rounded corner's black
-    cv2.rectangle(screen, (300, 400), (439, 460), (60, 60, 60), -1)  # something reaching in from the edge
+    cv2.rectangle(screen, (300, 900), (439, 959), (60, 60, 60), -1)  # something reaching up from the bottom
+    cv2.rectangle(screen, (360, 400), (439, 440), (60, 60, 60), -1)  # a switch flush with the right edge
     cv2.rectangle(screen, (22, 600), (439, 660), (80, 80, 80), -1)  # a button whose end the housing covers
     cv2.rectangle(screen, (40, 200), (140, 260), (80, 80, 80), -1)  # an ordinary button
     bezel = screen.copy()
@@ -359,8 +360,9 @@ def test_the_screen_edge_cuts_are_not_widgets() -> None:
         boxes = {tuple(int(v) for v in b) for b in detect_non_text(photo)}
         assert any(b[0] <= 23 and b[1] <= 601 and b[2] >= 439 and b[3] >= 660 for b in boxes)
         assert any(abs(b[0] - 40) <= 2 and abs(b[1] - 200) <= 2 for b in boxes)
+        assert any(abs(b[0] - 360) <= 2 and abs(b[1] - 400) <= 2 and b[2] >= 439 for b in boxes)
         assert not any(b[2] <= 30 and b[3] <= 30 for b in boxes)
-        assert not any(b[0] >= 290 and b[1] >= 390 and b[3] <= 470 for b in boxes)
+        assert not any(b[0] >= 290 and b[1] >= 890 for b in boxes)
 
 
 def test_an_image_card_with_its_icon_is_one_widget_and_a_panel_of_widgets_is_none() -> None:

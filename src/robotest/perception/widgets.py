@@ -153,14 +153,10 @@ def detect_non_text(screen: BgrImage, config: WidgetConfig | None = None) -> Box
     # bars from edge to edge (status bar, app bar) and the screen border hold widgets but are none
     x0, y0, x1, y1 = (boxes[:, k] for k in range(4))
     full_width = (x0 <= 0.02 * w) & (x1 >= 0.98 * w)
-    # what the screen's edge cuts (a rounded corner, the arm reaching in) is no widget, unless it
-    # reaches past the middle (a button the housing covers the end of)
-    cut = (
-        ((x0 <= edge) & (x1 < w / 2))
-        | ((x1 >= w - edge) & (x0 > w / 2))
-        | ((y0 <= edge) & (y1 < h / 2))
-        | ((y1 >= h - edge) & (y0 > h / 2))
-    )
+    # what the screen's top or bottom edge cuts (a rounded corner, a bar's end, the arm reaching in)
+    # is no widget, unless it reaches past the middle; a side edge cuts what a layout sets flush
+    # with it (a switch at a row's end, an image to the edge), which stays
+    cut = ((y0 <= edge) & (y1 < h / 2)) | ((y1 >= h - edge) & (y0 > h / 2))
     kept = np.flatnonzero(sides_ok & not_huge & ~full_width & ~cut)
     kept = kept[[not _long_slant(contours[int(i)]) for i in kept]]
     unlit = float(np.percentile(grey[::2, ::2], 0.5))
