@@ -369,12 +369,13 @@ def ink_box(screen: BgrImage, box: Box) -> Box:
     if strongest < 40:
         return box
     ink = _without_edge_bands(difference > strongest // 2)
-    # a bar's edge caught in the box may differ from it twice as much as the glyphs do: with the
-    # bar's rows left out, the glyphs are ink against what differs most among them
+    # a bar's edge caught in the box may differ from it twice as much as the glyphs do, and leave
+    # a speck of them: with the bar's rows left out, the glyphs are ink against what differs most
+    # among them
     band = (difference > strongest // 2) & ~ink
     bar_rows, bar_cols = band.mean(axis=1) >= 0.6, band.mean(axis=0) >= 0.6
     inner = grey[~bar_rows][:, ~bar_cols]
-    if inner.size and (bar_rows.any() or bar_cols.any()):
+    if inner.size and (bar_rows.any() or bar_cols.any()) and ink.sum() < 0.05 * inner.size:
         apart = np.abs(grey - int(np.median(inner)))
         glyphs = int(np.percentile(apart[~bar_rows][:, ~bar_cols], 99))
         if 40 <= glyphs < 0.8 * strongest:
