@@ -10,6 +10,7 @@ across frames of the same screen.
 from __future__ import annotations
 
 import hashlib
+from collections.abc import Iterable
 from dataclasses import dataclass
 from typing import Any
 
@@ -231,14 +232,8 @@ def _slanting_edges(small: NDArray[np.uint8]) -> list[_Edge]:
 def _join_across(boxes: Boxes, arm: NDArray[np.bool_]) -> Boxes:
     """The pieces of a widget the arm lies across are one box: two boxes of one row (or column),
     their ends within 3 px (or 15 % of their height), with the arm over most of what is between them."""
-    group = list(range(len(boxes)))
-
-    def root(i: int) -> int:
-        while group[i] != i:
-            i = group[i]
-        return i
-
     x0, y0, x1, y1 = (boxes[:, k] for k in range(4))
+    across: list[tuple[int, int]] = []
     for side_by_side in (True, False):
         start, end = (x0, x1) if side_by_side else (y0, y1)
         low, high = (y0, y1) if side_by_side else (x0, x1)  # the extent the two share
@@ -250,12 +245,32 @@ def _join_across(boxes: Boxes, arm: NDArray[np.bool_]) -> Boxes:
         for i, j in zip(*np.nonzero((end[:, None] <= start[None, :]) & aligned), strict=True):
             between = arm[y0[i] : y1[i], x1[i] : x0[j]] if side_by_side else arm[y1[i] : y0[j], x0[i] : x1[i]]
             if between.size and between.mean() >= 0.7:
-                group[root(int(j))] = root(int(i))
-    members: dict[int, list[int]] = {}
-    for i in range(len(boxes)):
-        members.setdefault(root(i), []).append(i)
-    joined = [np.concatenate([boxes[m, :2].min(axis=0), boxes[m, 2:].max(axis=0)]) for m in members.values()]
+                across.append((int(i), int(j)))
+    joined = [_enclosing(boxes[m]) for m in _groups(range(len(boxes)), across)]
     return np.array(joined, np.int64).reshape(-1, 4)
+
+
+def _groups(items: Iterable[int], pairs: Iterable[tuple[int, int]]) -> list[list[int]]:
+    """The groups of ``items`` that ``pairs`` join, directly or through others (union-find), each in
+    the order of ``items``."""
+    parent = {i: i for i in items}
+
+    def root(i: int) -> int:
+        while parent[i] != i:
+            i = parent[i]
+        return i
+
+    for i, j in pairs:
+        parent[root(j)] = root(i)
+    groups: dict[int, list[int]] = {}
+    for i in parent:
+        groups.setdefault(root(i), []).append(i)
+    return list(groups.values())
+
+
+def _enclosing(boxes: Boxes) -> NDArray[np.int64]:
+    """The box around all of ``boxes``."""
+    return np.concatenate([boxes[:, :2].min(axis=0), boxes[:, 2:].max(axis=0)]).astype(np.int64)
 
 
 def _mostly_in(mask: NDArray[np.bool_], box: NDArray[np.int64]) -> bool:
@@ -513,7 +528,7 @@ def _lone_characters_to_glyphs(lines: list[TextLine], boxes: Boxes) -> Boxes:
             continue
         inside = boxes[_overlap_fraction(boxes, text_boxes[i : i + 1])[:, 0] > 0.9]
         if len(inside):
-            text_boxes[i] = np.concatenate([inside[:, :2].min(axis=0), inside[:, 2:].max(axis=0)])
+            text_boxes[i] = _enclosing(inside)
     return text_boxes
 
 
@@ -540,36 +555,24 @@ def join_unread_text(raws: list[_Raw], size: tuple[int, int]) -> list[_Raw]:
     max_height = 0.065 * min(w, h)
     pieces = [i for i, r in enumerate(raws) if not r.text and 0 < r.box[3] - r.box[1] <= max_height]
     pieces.sort(key=lambda i: raws[i].box[0])
-    group = {i: i for i in pieces}
 
-    def root(i: int) -> int:
-        while group[i] != i:
-            i = group[i]
-        return i
+    def joinable(a: Box, b: Box) -> bool:  # b starts right of a's start
+        ha, hb = a[3] - a[1], b[3] - b[1]
+        gap = b[0] - a[2]
+        overlap = min(a[3], b[3]) - max(a[1], b[1])
+        return (
+            -2 <= gap <= 0.8 * max(ha, hb) and overlap >= 0.6 * min(ha, hb) and max(ha, hb) <= 2 * min(ha, hb)
+        )
 
-    for k, i in enumerate(pieces):
-        a = raws[i].box
-        ha = a[3] - a[1]
-        for j in pieces[k + 1 :]:
-            b = raws[j].box
-            hb = b[3] - b[1]
-            gap = b[0] - a[2]
-            if gap > 0.8 * max(ha, hb):
-                continue
-            overlap = min(a[3], b[3]) - max(a[1], b[1])
-            if gap >= -2 and overlap >= 0.6 * min(ha, hb) and max(ha, hb) <= 2 * min(ha, hb):
-                group[root(j)] = root(i)
-    members: dict[int, list[int]] = {}
-    for i in pieces:
-        members.setdefault(root(i), []).append(i)
-    joined = {i for m in members.values() if len(m) > 1 for i in m}
+    pairs = (
+        (i, j) for k, i in enumerate(pieces) for j in pieces[k + 1 :] if joinable(raws[i].box, raws[j].box)
+    )
+    lines = [m for m in _groups(pieces, pairs) if len(m) > 1]
+    joined = {i for m in lines for i in m}
     out = [r for i, r in enumerate(raws) if i not in joined]
-    for m in members.values():
-        if len(m) > 1:
-            boxes = np.array([raws[i].box for i in m])
-            x0, y0 = (int(v) for v in boxes[:, :2].min(axis=0))
-            x1, y1 = (int(v) for v in boxes[:, 2:].max(axis=0))
-            out.append(_Raw((x0, y0, x1, y1), "", 1.0, False, unread=True))
+    for m in lines:
+        x0, y0, x1, y1 = (int(v) for v in _enclosing(np.array([raws[i].box for i in m])))
+        out.append(_Raw((x0, y0, x1, y1), "", 1.0, False, unread=True))
     return out
 
 
