@@ -28,6 +28,7 @@ from robotest.perception.widgets import (
     join_unread_text,
     merge_text_and_boxes,
     split_key_rows,
+    split_tab_bar,
 )
 from tests.perception.conftest import ScriptedBackend
 from tests.perception.synth import Gui, render_gui
@@ -308,6 +309,54 @@ def test_the_tabs_under_a_list_are_no_row_of_it() -> None:
     out = group_list_rows([*found, home, cart], aspect)
     assert [f[2] for f in out if f[0] is WidgetKind.LIST] == ["Apples", "Bread"]
     assert home in out and cart in out
+
+
+def _tab_bar(page: int, ink: int) -> tuple[np.ndarray, list[tuple[int, int, int, int]]]:
+    """A 440 x 960 screen with 4 tabs at its foot, each an icon over a caption: the image and each
+    tab's ink box in px."""
+    screen = np.full((960, 440, 3), page, np.uint8)
+    tabs = []
+    for k in range(4):
+        cx = 55 + 110 * k
+        cv2.rectangle(screen, (cx - 10, 850), (cx + 10, 870), (ink, ink, ink), -1)  # the icon
+        for letter in range(5):  # the caption's letters
+            x = cx - 22 + 9 * letter
+            cv2.rectangle(screen, (x, 878), (x + 5, 887), (ink, ink, ink), -1)
+        tabs.append((cx - 22, 850, cx + 23, 888))
+    return screen, tabs
+
+
+def _bar_box(x0: float, y0: float, x1: float, y1: float) -> ScreenBox:
+    """A box in px of :func:`_tab_bar`'s screen as fractions of it."""
+    return ScreenBox(x0 / 440, y0 / 960, x1 / 440, y1 / 960)
+
+
+def test_a_tab_bar_s_pieces_crossing_its_tabs_are_split_into_the_tabs() -> None:
+    for page, ink in ((30, 170), (245, 60)):  # dark and light themes
+        screen, tabs = _tab_bar(page, ink)
+        found = [
+            (WidgetKind.BUTTON, _bar_box(33, 850, 78, 888), "Home", 0.9),  # the first tab, whole
+            (WidgetKind.BUTTON, _bar_box(155, 850, 176, 871), "", 1.0),  # the second's icon alone
+            # the captions of the second to fourth tabs, unread and joined along the row
+            (WidgetKind.SWITCH, _bar_box(143, 878, 408, 888), "", 1.0),
+            (WidgetKind.TEXT, _bar_box(40, 400, 200, 420), "Hello", 0.95),  # far above the bar
+        ]
+        out = split_tab_bar(found, screen)
+        got = sorted((f[1] for f in out if f[1].y0 > 0.8), key=lambda b: b.x0)
+        assert len(got) == 4, page
+        for found_box, (x0, y0, x1, y1) in zip(got, tabs, strict=True):
+            assert found_box.iou(_bar_box(x0, y0, x1, y1)) > 0.8, page
+        assert [f[2] for f in out if f[1].y0 > 0.8 and f[2]] == ["Home"]
+        assert found[3] in out
+
+
+def test_a_tab_bar_already_one_piece_per_tab_or_ink_no_piece_reaches_stays_as_it_is() -> None:
+    screen, tabs = _tab_bar(30, 170)
+    whole = [(WidgetKind.BUTTON, _bar_box(*tab), "", 1.0) for tab in tabs]
+    assert split_tab_bar(whole, screen) == whole
+    # the third tab's ink reaches no piece (the arm's end over the bar, say): no tab is made of it
+    without_third = [whole[0], whole[1], (WidgetKind.SWITCH, ScreenBox(0.70, 0.914, 0.93, 0.925), "", 1.0)]
+    assert split_tab_bar(without_third, screen) == without_third
 
 
 def test_a_lone_icon_with_its_text_or_a_grid_of_icons_is_no_list() -> None:

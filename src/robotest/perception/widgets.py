@@ -986,6 +986,81 @@ def group_list_rows(
     return grouped + [f for i, f in enumerate(found) if i not in used]
 
 
+TAB_BAR_TOP = 0.8  # of the screen's height: a tab bar at the screen's foot lies below this
+TAB_INK = 18.0  # grey levels off the bar's own colour: a tab's icon or caption
+TAB_GAP = 0.03  # of the screen's width: ink this close is one tab's (a caption's letters)
+TAB_STACK = 0.03  # of the screen's height: ink this close is one tab's (an icon over its caption)
+TAB_SIDE = 0.02  # of the screen's width: no tab reaches this close to a side (the bezel's blur does)
+
+
+def split_tab_bar(
+    found: list[tuple[WidgetKind, ScreenBox, str, float]], screen: BgrImage
+) -> list[tuple[WidgetKind, ScreenBox, str, float]]:
+    """A tab bar at the screen's foot: 3 to 5 evenly spaced clusters of ink side by side on one row,
+    each an icon over its caption. Its parts reach the edge detector and the OCR in pieces that
+    cross the tabs (unread captions joined along the row, two captions read as one line, a faint
+    icon lost, an icon and its caption apart): the row's ink, clustered, gives each tab's extent.
+    A row whose pieces are one per cluster already stays as it is, and so does a row with a cluster
+    no piece overlaps (ink no detector saw: the arm, a shadow)."""
+    h, w = screen.shape[:2]
+    low = [i for i, f in enumerate(found) if f[1].y0 >= TAB_BAR_TOP and f[0] is not WidgetKind.KEY]
+
+    def on_one_row(a: ScreenBox, b: ScreenBox) -> bool:
+        return min(a.y1, b.y1) - max(a.y0, b.y0) > 0.5 * min(a.height, b.height)
+
+    pairs = ((i, j) for k, i in enumerate(low) for j in low[k + 1 :] if on_one_row(found[i][1], found[j][1]))
+    grey = np.asarray(cv2.cvtColor(screen, cv2.COLOR_BGR2GRAY), np.float32)
+    replaced: set[int] = set()
+    tabs: list[tuple[WidgetKind, ScreenBox, str, float]] = []
+    for row in _groups(low, pairs):
+        y0 = int(min(found[i][1].y0 for i in row) * h)
+        y1 = int(np.ceil(max(found[i][1].y1 for i in row) * h))
+        clusters = [(x0, y0 + t, x1, y0 + b) for x0, t, x1, b in _ink_clusters(grey[y0:y1], (w, h))]
+        centres = np.array([(c[0] + c[2]) / 2 for c in clusters])
+        if not 3 <= len(clusters) <= 5 or float(np.diff(centres).std()) > 0.1 * float(
+            np.diff(centres).mean()
+        ):
+            continue
+        # pieces x clusters: which piece reaches across which cluster
+        hits = np.array(
+            [[found[i][1].x0 * w < c[2] and found[i][1].x1 * w > c[0] for c in clusters] for i in row]
+        )
+        if not hits.any(axis=0).all() or ((hits.sum(axis=0) == 1).all() and (hits.sum(axis=1) == 1).all()):
+            continue
+        for c, across in zip(clusters, hits.T, strict=True):
+            box = _fraction(c, (w, h))
+            inside = sorted(
+                (i for i in row if box.contains(found[i][1].center)), key=lambda i: found[i][1].y0
+            )
+            text = " ".join(found[i][2] for i in inside if found[i][2])
+            tabs.append((WidgetKind.BUTTON, box, text, min((found[i][3] for i in inside), default=1.0)))
+            replaced.update(i for i, hit in zip(row, across, strict=True) if hit)
+    return tabs + [f for i, f in enumerate(found) if i not in replaced]
+
+
+def _ink_clusters(band: NDArray[np.float32], size: tuple[int, int]) -> list[Box]:
+    """The boxes (in ``band``'s px) of the clusters of ink in a band across the screen, on the line
+    of the tallest (a row of ink above or below it in the band is not of it), left to right."""
+    w, h = size
+    ink = np.abs(band - np.median(band)) > TAB_INK
+    side = max(BEZEL_PX, round(TAB_SIDE * w))
+    ink[:, :side] = ink[:, w - side :] = False
+    close = cv2.getStructuringElement(
+        cv2.MORPH_RECT, (max(1, round(TAB_GAP * w)), max(1, round(TAB_STACK * h)))
+    )
+    count, labels = cv2.connectedComponents(cv2.morphologyEx(ink.astype(np.uint8), cv2.MORPH_CLOSE, close))
+    boxes: list[Box] = []
+    for label in range(1, count):
+        ys, xs = np.nonzero((labels == label) & ink)  # the ink, not the closing's bridges
+        if len(xs) >= 4:
+            boxes.append((int(xs.min()), int(ys.min()), int(xs.max()) + 1, int(ys.max()) + 1))
+    if not boxes:
+        return []
+    tallest = max(boxes, key=lambda b: b[3] - b[1])
+    on_line = (b for b in boxes if min(b[3], tallest[3]) - max(b[1], tallest[1]) > 0.5 * (b[3] - b[1]))
+    return sorted(on_line, key=lambda b: b[0])
+
+
 # ---------------------------------------------------------------------------------------------- ids
 
 
@@ -1097,6 +1172,7 @@ class WidgetExtractor:
             kind = guess_kind(image, raw, keyboard, labels, unread_labels)
             found.append((kind, box, raw.text, raw.confidence))
         found = group_list_rows(attach_captions(attach_labels(found, w / h), w / h), w / h)
+        found = split_tab_bar(found, image)
         smallest = self.config.min_widget_fraction * min(w, h)
         found = [f for f in found if f[2] or max(f[1].width * w, f[1].height * h) >= smallest]
         found.sort(key=lambda f: (round(f[1].y0, 3), f[1].x0))
