@@ -580,13 +580,21 @@ def test_a_toggle_takes_an_unread_label_at_the_other_end_of_its_row() -> None:
     assert attach_labels(captions, w / h) == captions
 
 
-def test_a_speck_with_no_text_is_no_widget() -> None:
+def test_a_speck_with_no_text_is_no_widget_but_a_dot_standing_out_of_a_bar_is() -> None:
     screen = np.full((960, 440, 3), 235, np.uint8)
-    cv2.rectangle(screen, (200, 500), (206, 506), (60, 60, 60), -1)  # 7 x 7 px: grain, not a widget
+    cv2.rectangle(screen, (200, 500), (206, 506), (190, 190, 190), -1)  # 7 x 7 px: grain, not a widget
     cv2.rectangle(screen, (40, 200), (200, 250), (80, 80, 80), -1)  # a button
     widgets = WidgetExtractor(TextReader(backend=ScriptedBackend())).extract(screen).widgets
     assert [w.kind for w in widgets] == [WidgetKind.BUTTON]
     assert widgets[0].box.x0 == pytest.approx(40 / 440, abs=0.01)
+    # an app bar's icon, a blurred 7 x 7 px dot far brighter than the bar's plain fill
+    screen[:80] = (200, 90, 60)
+    cv2.circle(screen, (400, 40), 3, (255, 250, 250), -1)
+    screen[:80] = cv2.GaussianBlur(screen[:80], (5, 5), 1.0)
+    widgets = WidgetExtractor(TextReader(backend=ScriptedBackend())).extract(screen).widgets
+    dots = [w for w in widgets if w.box.y1 < 80 / 960]
+    assert len(dots) == 1 and dots[0].box.center.x == pytest.approx(400 / 440, abs=0.01)
+    assert len(widgets) == 2
 
 
 def test_dividers_are_no_widgets_but_a_slider_and_an_unread_line_are() -> None:

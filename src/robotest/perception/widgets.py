@@ -26,6 +26,7 @@ from robotest.perception.ocr import Box, TextLine, TextReader, Word
 from robotest.perception.types import Widget, WidgetKind
 
 Boxes = NDArray[np.int64]  # N x 4: x0, y0, x1, y1 (exclusive) in screen px
+DOT_PLAIN = 4.0  # grey levels: the median deviation of a plain surround (a bar's fill, the camera's grain)
 BEZEL_PX = 3  # a rectified screen's outermost pixels may show its bezel (the detected edge's blur)
 
 
@@ -35,7 +36,8 @@ class WidgetConfig:
     max_area_fraction: float = 0.3  # candidates larger than this share of the screen are containers
     min_side_fraction: float = 0.012  # candidates thinner than this share of the shorter side are noise
     # a widget with no text read whose longer side is below this share of the screen's shorter side
-    # is noise (the camera's grain, a speck on the arm): too small to tap or to tell
+    # is noise (the camera's grain, a speck on the arm): too small to tap or to tell, unless it stands
+    # out of a plain surround by far (an app bar's dot of an icon, see _is_dot)
     min_widget_fraction: float = 0.022
     # grey levels by which some of a widget with no text read stands out of its surround (see
     # _is_faint): UI outlines and fills stand out by far more; on the accuracy bench's photos no widget
@@ -332,6 +334,22 @@ def _is_faint(grey: NDArray[np.uint8], box: Box, min_contrast: float) -> bool:
     around = int(np.median(ring))
     differs = np.abs(grey[y0:y1, x0:x1].astype(np.int16) - around) >= min_contrast
     return float(differs.mean()) < 0.02
+
+
+def _is_dot(grey: NDArray[np.uint8], box: ScreenBox, min_contrast: float) -> bool:
+    """A widget too small to tell from the camera's grain by its size alone (an app bar's dot of an
+    icon) tells by its contrast: it stands out of a plain surround by three times what a widget
+    must (grain and shading stand out by less than once that)."""
+    h, w = grey.shape
+    x0, y0, x1, y1 = int(box.x0 * w), int(box.y0 * h), int(np.ceil(box.x1 * w)), int(np.ceil(box.y1 * h))
+    ring = _surround(grey, (x0, y0, x1, y1), 3, 8).astype(np.float64)
+    if y1 <= y0 or x1 <= x0 or ring.size == 0:
+        return False
+    around = float(np.median(ring))
+    # plain: most of it (its blur's halo and a bar's edge nearby aside) within the grain of its level
+    if float(np.median(np.abs(ring - around))) > DOT_PLAIN:
+        return False
+    return float(np.abs(grey[y0:y1, x0:x1].astype(np.float64) - around).max()) >= 3 * min_contrast
 
 
 def _is_hairline(grey: NDArray[np.uint8], box: Box) -> bool:
@@ -1174,7 +1192,11 @@ class WidgetExtractor:
         found = group_list_rows(attach_captions(attach_labels(found, w / h), w / h), w / h)
         found = split_tab_bar(found, image)
         smallest = self.config.min_widget_fraction * min(w, h)
-        found = [f for f in found if f[2] or max(f[1].width * w, f[1].height * h) >= smallest]
+        found = [
+            f
+            for f in found
+            if f[2] or max(f[1].width * w, f[1].height * h) >= smallest or _is_dot(grey, f[1], contrast)
+        ]
         found.sort(key=lambda f: (round(f[1].y0, 3), f[1].x0))
         previous = base[0].extraction.widgets if base is not None else ()
         result = Extraction(assign_ids(found, previous), tuple(lines), fraction)
