@@ -26,7 +26,6 @@ from robotest.perception.ocr import Box, TextLine, TextReader, Word
 from robotest.perception.types import Widget, WidgetKind
 
 Boxes = NDArray[np.int64]  # N x 4: x0, y0, x1, y1 (exclusive) in screen px
-DOT_PLAIN = 4.0  # grey levels: the median deviation of a plain surround (a bar's fill, the camera's grain)
 BEZEL_PX = 3  # a rectified screen's outermost pixels may show its bezel (the detected edge's blur)
 
 
@@ -336,14 +335,19 @@ def _is_faint(grey: NDArray[np.uint8], box: Box, min_contrast: float) -> bool:
     return float(differs.mean()) < 0.02
 
 
+DOT_PLAIN = 4.0  # grey levels: the median deviation of a plain surround (a bar's fill, the camera's grain)
+
+
 def _is_dot(grey: NDArray[np.uint8], box: ScreenBox, min_contrast: float) -> bool:
     """A widget too small to tell from the camera's grain by its size alone (an app bar's dot of an
     icon) tells by its contrast: it stands out of a plain surround by three times what a widget
     must (grain and shading stand out by less than once that)."""
     h, w = grey.shape
     x0, y0, x1, y1 = int(box.x0 * w), int(box.y0 * h), int(np.ceil(box.x1 * w)), int(np.ceil(box.y1 * h))
+    if y1 <= y0 or x1 <= x0:
+        return False
     ring = _surround(grey, (x0, y0, x1, y1), 3, 8).astype(np.float64)
-    if y1 <= y0 or x1 <= x0 or ring.size == 0:
+    if ring.size == 0:
         return False
     around = float(np.median(ring))
     # plain: most of it (its blur's halo and a bar's edge nearby aside) within the grain of its level
@@ -1034,11 +1038,11 @@ def split_tab_bar(
         y0 = int(min(found[i][1].y0 for i in row) * h)
         y1 = int(np.ceil(max(found[i][1].y1 for i in row) * h))
         clusters = [(x0, y0 + t, x1, y0 + b) for x0, t, x1, b in _ink_clusters(grey[y0:y1], (w, h))]
-        centres = np.array([(c[0] + c[2]) / 2 for c in clusters])
-        if not 3 <= len(clusters) <= 5 or float(np.diff(centres).std()) > 0.1 * float(
-            np.diff(centres).mean()
-        ):
+        if not 3 <= len(clusters) <= 5:
             continue
+        pitch = np.diff([(c[0] + c[2]) / 2 for c in clusters])
+        if float(pitch.std()) > 0.1 * float(pitch.mean()):
+            continue  # not evenly spaced: no tab bar
         # pieces x clusters: which piece reaches across which cluster
         hits = np.array(
             [[found[i][1].x0 * w < c[2] and found[i][1].x1 * w > c[0] for c in clusters] for i in row]
