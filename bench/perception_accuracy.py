@@ -34,8 +34,9 @@ How the truth is turned into what a camera can see (simulator truth, evaluation 
 
     python bench/perception_accuracy.py [--photos 200] [--pairs 60] [--seed 0] [--screen-only]
 
-``detection_failures.photos`` lists every failed photo (device, theme, arm over the screen, kind of
-failure, worst corner); ``--screen-only`` runs the detection part alone.
+``detection_failures.photos`` lists every failed photo (device, theme, arm told to hover over the
+screen, share of the screen under the arm, kind of failure, worst corner); ``--screen-only`` runs the
+detection part alone.
 """
 
 from __future__ import annotations
@@ -475,6 +476,7 @@ def evaluate_photos(
                     "device": sample.device,
                     "theme": sample.theme,
                     "arm_over_screen": bool(sample.occluded),
+                    "arm_covers": round(arm_share(sample.arm_mask, truth_visible), 3),
                     "failure": kind,
                     "worst_corner_px": worst,
                 }
@@ -598,6 +600,15 @@ def evaluate_photos(
             },
         },
     }
+
+
+def arm_share(arm_mask: np.ndarray, quad: np.ndarray) -> float:
+    """Share of the screen's visible area (``quad``, undistorted photo px) under the arm (truth): the
+    arm at rest may lie over a device too, not only when told to hover over it (arm_over_screen)."""
+    inside = np.zeros(arm_mask.shape, np.uint8)
+    cv2.fillConvexPoly(inside, np.round(quad).astype(np.int32), 1)
+    covered = inside > 0
+    return float((arm_mask[covered] > 0).mean()) if covered.any() else 0.0
 
 
 def _judged(detection: ScreenDetection, truth: np.ndarray) -> tuple[str, float | None]:
