@@ -5,6 +5,7 @@ from collections.abc import Callable
 import cv2
 import numpy as np
 import pytest
+from numpy.typing import NDArray
 
 from robotest.errors import PerceptionError
 from robotest.geometry import ScreenBox
@@ -311,17 +312,17 @@ def test_the_tabs_under_a_list_are_no_row_of_it() -> None:
     assert home in out and cart in out
 
 
-def _tab_bar(page: int, ink: int) -> tuple[np.ndarray, list[tuple[int, int, int, int]]]:
-    """A 440 x 960 screen with 4 tabs at its foot, each an icon over a caption: the image and each
-    tab's ink box in px."""
-    screen = np.full((960, 440, 3), page, np.uint8)
+def _tab_bar(page: int, ink: int) -> tuple[NDArray[np.uint8], list[tuple[int, int, int, int]]]:
+    """A 440 x 960 screen with 4 tabs at its foot, each an icon over a caption: the grey image and
+    each tab's ink box in px."""
+    screen = np.full((960, 440), page, np.uint8)
     tabs = []
     for k in range(4):
         cx = 55 + 110 * k
-        cv2.rectangle(screen, (cx - 10, 850), (cx + 10, 870), (ink, ink, ink), -1)  # the icon
+        cv2.rectangle(screen, (cx - 10, 850), (cx + 10, 870), ink, -1)  # the icon
         for letter in range(5):  # the caption's letters
             x = cx - 22 + 9 * letter
-            cv2.rectangle(screen, (x, 878), (x + 5, 887), (ink, ink, ink), -1)
+            cv2.rectangle(screen, (x, 878), (x + 5, 887), ink, -1)
         tabs.append((cx - 22, 850, cx + 23, 888))
     return screen, tabs
 
@@ -351,12 +352,12 @@ def test_a_tab_bar_s_pieces_crossing_its_tabs_are_split_into_the_tabs() -> None:
 
 
 def test_a_tab_bar_already_one_piece_per_tab_or_ink_no_piece_reaches_stays_as_it_is() -> None:
-    screen, tabs = _tab_bar(30, 170)
+    grey, tabs = _tab_bar(30, 170)
     whole = [(WidgetKind.BUTTON, _bar_box(*tab), "", 1.0) for tab in tabs]
-    assert split_tab_bar(whole, screen) == whole
+    assert split_tab_bar(whole, grey) == whole
     # the third tab's ink reaches no piece (the arm's end over the bar, say): no tab is made of it
     without_third = [whole[0], whole[1], (WidgetKind.SWITCH, ScreenBox(0.70, 0.914, 0.93, 0.925), "", 1.0)]
-    assert split_tab_bar(without_third, screen) == without_third
+    assert split_tab_bar(without_third, grey) == without_third
 
 
 def test_a_lone_icon_with_its_text_or_a_grid_of_icons_is_no_list() -> None:

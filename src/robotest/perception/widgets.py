@@ -817,10 +817,14 @@ def _row_ends(
     if start.x0 > 0.1 or end.x1 < 0.9:
         return False
     for _, box, _, _ in found:
-        on_row = min(box.y1, end.y1) - max(box.y0, end.y0) > 0.5 * min(box.height, end.height)
-        if on_row and box.x0 >= start.x1 and box.x1 <= end.x0:
+        if _on_one_row(box, end) and box.x0 >= start.x1 and box.x1 <= end.x0:
             return False
     return True
+
+
+def _on_one_row(a: ScreenBox, b: ScreenBox) -> bool:
+    """``a`` and ``b`` overlap by more than half the lower one's height: on one row of a layout."""
+    return min(a.y1, b.y1) - max(a.y0, b.y0) > 0.5 * min(a.height, b.height)
 
 
 def _fraction(box: Box, size: tuple[int, int]) -> ScreenBox:
@@ -1016,28 +1020,25 @@ TAB_SIDE = 0.02  # of the screen's width: no tab reaches this close to a side (t
 
 
 def split_tab_bar(
-    found: list[tuple[WidgetKind, ScreenBox, str, float]], screen: BgrImage
+    found: list[tuple[WidgetKind, ScreenBox, str, float]], grey: NDArray[np.uint8]
 ) -> list[tuple[WidgetKind, ScreenBox, str, float]]:
     """A tab bar at the screen's foot: 3 to 5 evenly spaced clusters of ink side by side on one row,
     each an icon over its caption. Its parts reach the edge detector and the OCR in pieces that
     cross the tabs (unread captions joined along the row, two captions read as one line, a faint
     icon lost, an icon and its caption apart): the row's ink, clustered, gives each tab's extent.
     A row whose pieces are one per cluster already stays as it is, and so does a row with a cluster
-    no piece overlaps (ink no detector saw: the arm, a shadow)."""
-    h, w = screen.shape[:2]
+    no piece overlaps (ink no detector saw: the arm, a shadow). ``grey``: the screen in grey."""
+    h, w = grey.shape
     low = [i for i, f in enumerate(found) if f[1].y0 >= TAB_BAR_TOP and f[0] is not WidgetKind.KEY]
-
-    def on_one_row(a: ScreenBox, b: ScreenBox) -> bool:
-        return min(a.y1, b.y1) - max(a.y0, b.y0) > 0.5 * min(a.height, b.height)
-
-    pairs = ((i, j) for k, i in enumerate(low) for j in low[k + 1 :] if on_one_row(found[i][1], found[j][1]))
-    grey = np.asarray(cv2.cvtColor(screen, cv2.COLOR_BGR2GRAY), np.float32)
+    pairs = ((i, j) for k, i in enumerate(low) for j in low[k + 1 :] if _on_one_row(found[i][1], found[j][1]))
     replaced: set[int] = set()
     tabs: list[tuple[WidgetKind, ScreenBox, str, float]] = []
     for row in _groups(low, pairs):
         y0 = int(min(found[i][1].y0 for i in row) * h)
         y1 = int(np.ceil(max(found[i][1].y1 for i in row) * h))
-        clusters = [(x0, y0 + t, x1, y0 + b) for x0, t, x1, b in _ink_clusters(grey[y0:y1], (w, h))]
+        clusters = [
+            (x0, y0 + t, x1, y0 + b) for x0, t, x1, b in _ink_clusters(grey[y0:y1].astype(np.float32), (w, h))
+        ]
         if not 3 <= len(clusters) <= 5:
             continue
         pitch = np.diff([(c[0] + c[2]) / 2 for c in clusters])
@@ -1194,7 +1195,7 @@ class WidgetExtractor:
             kind = guess_kind(image, raw, keyboard, labels, unread_labels)
             found.append((kind, box, raw.text, raw.confidence))
         found = group_list_rows(attach_captions(attach_labels(found, w / h), w / h), w / h)
-        found = split_tab_bar(found, image)
+        found = split_tab_bar(found, grey)
         smallest = self.config.min_widget_fraction * min(w, h)
         found = [
             f
