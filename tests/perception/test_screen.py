@@ -160,17 +160,21 @@ def _simulated_photo(config: SimRigConfig) -> tuple[np.ndarray, np.ndarray]:
         ("hmi", "phone-punch-hole", "dark", 123),
         ("diet", "hmi-7in", "dark", 186),
         ("diet", "phone-notch", "dark", 162),
+        ("notes", "hmi-7in-framed", "light", 125),
+        ("notes", "hmi-7in", "light", 100101),
     ],
 )
 def test_detects_simulated_screens_that_once_failed(app: str, dut: str, theme: Theme, seed: int) -> None:
-    # bench poses (seed 0 #168, #137, #99, #195, #87, #123, #186, #162; held-out seed 1 #33, #39,
-    # #75). Light: thin bezels whose body's side beyond the outline was taken for the bezel, a corner
-    # 14-435 px off. Dark: glare lifting a side's bezel over the dark UI's light (a corner 15-60 px
-    # off), and, once that was allowed, a framed HMI's unlit strip taken up to a faint line in the
-    # dark UI inside it and a notched phone's bezel placed past its app bar (its other sides' bezels
-    # were lifted by glare, so the bezel there, darker than theirs, did not look like one); a screen
-    # cut short at its status bar, whose body's end lies under the arm (67 px); a dark UI's panel
-    # taken for the bezel along a long side (7-27 px). Each within the bench's 3 px p95
+    # bench poses (seed 0 #168, #137, #99, #195, #87, #123, #186, #162, #125; held-out seed 1 #33, #39,
+    # #75, #101). Light: thin bezels whose body's side beyond the outline was taken for the bezel, a
+    # corner 14-435 px off. Dark: glare lifting a side's bezel over the dark UI's light (a corner 15-60 px
+    # off), and, once that was allowed, a framed HMI's unlit strip taken up to a faint line in the dark UI
+    # inside it and a notched phone's bezel placed past its app bar (its other sides' bezels were lifted
+    # by glare, so the bezel there, darker than theirs, did not look like one); a screen cut short at its
+    # status bar, whose body's end lies under the arm (67 px); a dark UI's panel taken for the bezel along
+    # a long side (7-27 px). Seed 0 #125: a light framed HMI's unlit strip only 3 levels under its bezel
+    # taken for screen (30 px). Seed 1 #101: a screen found whole extended past the sheet of paper its
+    # body lies on to a notebook beyond (528 px). Each within the bench's 3 px p95
     placement = PlacementOptions(mode="free", camera_tilt_deg=(0.0, 12.0))
     config = SimRigConfig(app=app, dut=dut, theme=theme, seed=seed, placement=placement)
     image, visible = _simulated_photo(config)

@@ -116,6 +116,16 @@ def test_a_screen_found_whole_is_not_extended() -> None:
     assert extend_to_body(_value_float(draw_device(DARK_UI)), corners(x, y, w, h), 48) is None
 
 
+def test_a_screen_beside_paper_is_not_extended_to_a_dark_object_beyond_it() -> None:
+    # the body's left outline borders on a sheet of paper, and past the paper lies a dark notebook on
+    # the desk: its far outline rises from a housing-dark band onto the desk like a body's would
+    image = draw_device(200)
+    x, y, w, h = SCREEN
+    cv2.rectangle(image, (110, y - 40), (x - BEZEL - 1, y + h + 40), (240, 240, 240), -1)
+    cv2.rectangle(image, (20, y - 40), (109, y + h + 40), BODY, -1)
+    assert extend_to_body(_value_float(image), corners(x, y, w, h), 48) is None
+
+
 def test_a_screen_is_not_extended_over_unlit_glass() -> None:
     # 80 px of black glass below the lit screen, then the bezel: as uniform as housing, not screen
     image = draw_device(DARK_UI, strip=80)

@@ -1189,7 +1189,12 @@ def _unlit_strip(scan: _SideScan, bezel: _Bezel) -> _Line | None:
         if edge[0] - inner.offset - inner.slope * scan.u[0] < 3.0:
             continue
         band = _band_stats(scan, inner, edge, whole_side=True, rows=uncovered)
-        if band is None or not band.uniform or band.level > bezel.level - 4.0:
+        if band is None or not band.uniform:
+            break
+        # within a few levels of the bezel, a dark band may be a dark UI's margin; inside a light
+        # UI's clear edge it is unlit glass
+        lit = (inside := _beyond_level(scan, inner, -6.0, -2.0)) is not None and inside >= bezel.level + 40.0
+        if band.level > bezel.level - (2.0 if lit else 4.0):
             break
         # the lit screen inside is brighter than the strip; a dark UI may continue the strip's level
         # past the screen's edge, whose step is the clearest
@@ -1491,12 +1496,23 @@ def extend_to_body(value_f: NDArray[np.float32], quad: Quad, samples: int) -> Qu
     bezel = min(r.line.offset for r in near)
     clear = 0.5 * float(np.median([r.line.strength for r in firsts]))
     lines, moved = [], False
-    for scan, desk_side, any_side in zip(scans, on_desk, outlines, strict=True):
+    for scan, desk_side, any_side, side_rises in zip(scans, on_desk, outlines, rises, strict=True):
         # a side whose outline borders on something else (a sheet of paper, the arm) may move only
         # over lit screen, which no dark UI's light card rising from its background shows, to an
         # outline about as clear as the others (not a faint dark UI's text)
         o = desk_side or [r for r in any_side if r.line.strength >= clear]
-        if o and o[0].line.offset > max(reach_near, 2.0 * bezel + 4.0):
+        # a clear rise a bezel width out, from a dark band onto something as bright as the desk (the
+        # desk, a sheet of paper on it), is the body's outline: the side is at the screen's edge, and
+        # a dark object further out is no housing (its outline filtered as too light, by glare, or
+        # not on the desk)
+        at_body = any(
+            r.line.offset <= reach_near
+            and r.line.strength >= clear
+            and r.inside <= housing + 20.0
+            and r.beyond >= desk - 50.0
+            for r in side_rises
+        )
+        if o and not at_body and o[0].line.offset > max(reach_near, 2.0 * bezel + 4.0):
             # the first outline out, or a stronger one just beyond it (the faint edge of a dark bar):
             # nothing beyond the body is the device
             first = o[0].line.offset
