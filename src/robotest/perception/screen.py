@@ -1191,9 +1191,10 @@ def _unlit_strip(scan: _SideScan, bezel: _Bezel) -> _Line | None:
         band = _band_stats(scan, inner, edge, whole_side=True, rows=uncovered)
         if band is None or not band.uniform:
             break
-        # within a few levels of the bezel, a dark band may be a dark UI's margin; inside a light
-        # UI's clear edge it is unlit glass
-        lit = (inside := _beyond_level(scan, inner, -6.0, -2.0)) is not None and inside >= bezel.level + 40.0
+        # a few levels under the bezel, a band may be a dark UI's own margin; inside a light UI's
+        # clear edge it is unlit glass
+        inside = _beyond_level(scan, inner, -6.0, -2.0)
+        lit = inside is not None and inside >= bezel.level + 40.0
         if band.level > bezel.level - (2.0 if lit else 4.0):
             break
         # the lit screen inside is brighter than the strip; a dark UI may continue the strip's level
