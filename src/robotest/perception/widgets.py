@@ -824,7 +824,12 @@ def _row_ends(
 
 def _on_one_row(a: ScreenBox, b: ScreenBox) -> bool:
     """``a`` and ``b`` overlap by more than half the lower one's height: on one row of a layout."""
-    return min(a.y1, b.y1) - max(a.y0, b.y0) > 0.5 * min(a.height, b.height)
+    return _rows_overlap(a.y0, a.y1, b.y0, b.y1)
+
+
+def _rows_overlap(a0: float, a1: float, b0: float, b1: float) -> bool:
+    """Spans ``a0..a1`` and ``b0..b1`` overlap by more than half the shorter one."""
+    return min(a1, b1) - max(a0, b0) > 0.5 * min(a1 - a0, b1 - b0)
 
 
 def _fraction(box: Box, size: tuple[int, int]) -> ScreenBox:
@@ -1080,7 +1085,7 @@ def _ink_clusters(band: NDArray[np.float32], size: tuple[int, int]) -> list[Box]
     if not boxes:
         return []
     tallest = max(boxes, key=lambda b: b[3] - b[1])
-    on_line = (b for b in boxes if min(b[3], tallest[3]) - max(b[1], tallest[1]) > 0.5 * (b[3] - b[1]))
+    on_line = (b for b in boxes if _rows_overlap(b[1], b[3], tallest[1], tallest[3]))
     return sorted(on_line, key=lambda b: b[0])
 
 
