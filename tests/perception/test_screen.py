@@ -162,6 +162,10 @@ def _simulated_photo(config: SimRigConfig) -> tuple[np.ndarray, np.ndarray]:
         ("diet", "phone-notch", "dark", 162),
         ("notes", "hmi-7in-framed", "light", 125),
         ("notes", "hmi-7in", "light", 100101),
+        ("hmi", "phone-notch", "dark", 187),
+        ("banking", "hmi-7in-framed", "light", 100080),
+        ("hmi", "phone-punch-hole", "dark", 100083),
+        ("banking", "hmi-7in-framed", "light", 100120),
     ],
 )
 def test_detects_simulated_screens_that_once_failed(app: str, dut: str, theme: Theme, seed: int) -> None:
@@ -174,7 +178,11 @@ def test_detects_simulated_screens_that_once_failed(app: str, dut: str, theme: T
     # status bar, whose body's end lies under the arm (67 px); a dark UI's panel taken for the bezel along
     # a long side (7-27 px). Seed 0 #125: a light framed HMI's unlit strip only 3 levels under its bezel
     # taken for screen (30 px). Seed 1 #101: a screen found whole extended past the sheet of paper its
-    # body lies on to a notebook beyond (528 px). Each within the bench's 3 px p95
+    # body lies on to a notebook beyond (528 px). Seed 0 #187, seed 1 #80: a blurred edge's flank, a line
+    # tilted across it, taken for the screen's edge (20, 6 px); seed 1 #83: a line in the dark UI whose
+    # outline is not parallel to it taken for the screen's edge (5 px); seed 1 #120: a light framed
+    # HMI's unlit strip as dark as its bezel (within 2 levels) taken for screen (29 px). Each within the
+    # bench's 3 px p95
     placement = PlacementOptions(mode="free", camera_tilt_deg=(0.0, 12.0))
     config = SimRigConfig(app=app, dut=dut, theme=theme, seed=seed, placement=placement)
     image, visible = _simulated_photo(config)

@@ -13,6 +13,8 @@ from robotest.perception.screen import (
     ScreenConfig,
     _bezel_inside,
     _desk_between,
+    _flank_of,
+    _Line,
     _value_float,
     choose_orientation,
     detect_screen,
@@ -62,6 +64,16 @@ def test_the_screen_edge_is_the_bezels_inner_edge_not_the_body_outline() -> None
     quad, evidence = fitted
     assert np.abs(quad - corners(x, y, w, h)).max() < 1.0
     assert evidence > 0.7
+
+
+def test_a_weaker_line_crossing_a_blurred_edge_is_its_flank() -> None:
+    u = np.linspace(-80.0, 80.0, 33)  # along the side
+    edge = _Line(-8.0, 0.0, 67.0, -1)
+    # tilted 3 degrees, it crosses the edge 44 px from the side's middle (seed 0 #133, the arm over it)
+    assert _flank_of(_Line(-5.7, -0.0524, 29.0, -1), edge, u)
+    assert not _flank_of(_Line(-5.7, -0.0524, 40.0, -1), edge, u)  # over half as strong: an edge itself
+    assert not _flank_of(_Line(-5.7, -0.0524, 29.0, 1), edge, u)  # rising: an edge of another kind
+    assert not _flank_of(_Line(-2.0, 0.0, 29.0, -1), edge, u)  # parallel to it, never crossing
 
 
 def test_an_invisible_edge_is_placed_by_the_other_sides_bezel() -> None:

@@ -915,6 +915,17 @@ def _scan_side(
     return _SideScan(centre, tangent, normal, u, offsets, np.asarray(profiles, np.float32), tuple(kept))
 
 
+FLANK = 0.5  # of a blurred edge's peak gradient: the most its flank, a px or two off its centre, has
+
+
+def _flank_of(line: _Line, edge: _Line, u: NDArray[np.float64]) -> bool:
+    """Whether ``line`` is a flank of the stronger ``edge``: as rising or falling, under ``FLANK`` of
+    its strength, and crossing it between the side's first and last samples (along-side ``u``)."""
+    first = line.offset - edge.offset + (line.slope - edge.slope) * u[0]
+    last = line.offset - edge.offset + (line.slope - edge.slope) * u[-1]
+    return line.polarity == edge.polarity and line.strength < FLANK * edge.strength and first * last <= 0
+
+
 def _band_mask(scan: _SideScan, inner: _Line, outer_offsets: NDArray[np.float64]) -> NDArray[np.bool_]:
     """Samples x offsets: the middle of the band between ``inner`` and ``outer_offsets`` (its ends are
     blurred into the edges)."""
@@ -925,6 +936,13 @@ def _band_mask(scan: _SideScan, inner: _Line, outer_offsets: NDArray[np.float64]
     return np.asarray((at >= lo + margin) & (at <= hi - margin), dtype=np.bool_)
 
 
+# a screen's edge and its body's outline are parallel: fitted in 1-degree steps (``_SLOPES``) their
+# slopes differ by one step at most (tan 1.7 degrees); a hypothesis whose outline is further off, an
+# edge's flank or a line in the dark UI taken for the screen's edge, is the less likely
+PARALLEL_SLOPE = 0.03
+SKEWED_OUTLINE = 0.5  # bezel quality lost: half an outline's credit (``_Bezel.outline`` is up to 1)
+
+
 @dataclass(frozen=True, slots=True)
 class _Bezel:
     screen: _Line  # the screen's edge
@@ -933,7 +951,7 @@ class _Bezel:
     strength: float
     outline: float  # the outline's strength relative to the side's strongest edge (0.5 if unseen)
     darkest: float  # 1 if the bezel is darker than what lies beyond its outline (a body on a desk)
-    penalty: float = 0.0  # against wider hypotheses on the same side
+    penalty: float = 0.0  # against wider hypotheses on the same side, and an outline not parallel
 
 
 @dataclass(frozen=True, slots=True)
@@ -996,11 +1014,14 @@ def _bezels(scan: _SideScan, screen_bright: float) -> list[_Bezel]:
     end = np.full(len(scan.u), float(scan.offsets[-1]) + 1.0)
     strongest = max((ln.strength for ln in lines), default=1.0)
     for j, inner in enumerate(lines):
-        found: tuple[float | None, _Band, float, float] | None = None  # gap, band, outline, darkest
+        if any(_flank_of(inner, edge, scan.u) for edge in lines):
+            continue  # tilted across a stronger edge, it only found that edge's flank
+        # gap, band, outline, darkest, skewed
+        found: tuple[float | None, _Band, float, float, bool] | None = None
         # a band from a lit screen's clear edge (as strong as the side's strongest) that goes on past
         # a real boundary (a thin bezel's outline, then the body's side) may end there too (from a
         # dark UI's faint edges more hypotheses only make more wrong combinations)
-        boundaries: list[tuple[float, _Band, float, float]] = []  # as ``found``, with its width
+        boundaries: list[tuple[float, _Band, float, float, bool]] = []  # as ``found``, with its width
         clear_edge = inner.strength >= 0.8 * strongest
         for outer in [*lines[j + 1 :], None]:
             outer_offsets = outer.offset + outer.slope * scan.u if outer is not None else end
@@ -1023,6 +1044,7 @@ def _bezels(scan: _SideScan, screen_bright: float) -> list[_Bezel]:
                 band,
                 outer.strength / strongest if outer is not None else 0.5,
                 0.5 if beyond is None else float(beyond > band.level + 8.0),
+                outer is not None and abs(outer.slope - inner.slope) > PARALLEL_SLOPE,
             )
             if clear_edge and beyond is not None and abs(beyond - band.level) > 8.0:
                 boundaries.append((gap, *found[1:]))
@@ -1031,11 +1053,12 @@ def _bezels(scan: _SideScan, screen_bright: float) -> list[_Bezel]:
         # the body's side beyond a thin bezel is at least half as wide as the bezel: a boundary close
         # to the band's end is that end's blur
         ends = [b for b in boundaries if found[0] is None or b[0] <= found[0] / 1.5]
-        for width, band, outline, darkest in [*ends, found]:
+        for width, band, outline, darkest, skewed in [*ends, found]:
             # a band lifted by glare over the limit in part of the side: only from a screen's edge
             # that is brighter inside (a dark UI's panel beside the bezel is as dark as it)
             if band.level <= limit or (inner.polarity < 0 and band.floor <= limit):
-                out.append(_Bezel(inner, width, band.level, inner.strength, outline, darkest))
+                penalty = SKEWED_OUTLINE if skewed else 0.0
+                out.append(_Bezel(inner, width, band.level, inner.strength, outline, darkest, penalty))
     closed = [b for b in out if b.gap is not None]
     return closed or out
 
@@ -1192,10 +1215,10 @@ def _unlit_strip(scan: _SideScan, bezel: _Bezel) -> _Line | None:
         if band is None or not band.uniform:
             break
         # a few levels under the bezel, a band may be a dark UI's own margin; inside a light UI's
-        # clear edge it is unlit glass
+        # clear edge a band as dark as the bezel (up to glare's 2 levels over it) is unlit glass
         inside = _beyond_level(scan, inner, -6.0, -2.0)
         lit = inside is not None and inside >= bezel.level + 40.0
-        if band.level > bezel.level - (2.0 if lit else 4.0):
+        if band.level > bezel.level + (2.0 if lit else -4.0):
             break
         # the lit screen inside is brighter than the strip; a dark UI may continue the strip's level
         # past the screen's edge, whose step is the clearest
@@ -1225,7 +1248,10 @@ def _prefer_outermost(bezels: list[_Bezel]) -> list[_Bezel]:
     if not gaps:
         return bezels
     narrowest = min(gaps)
-    return [b if b.gap is None else replace(b, penalty=min(1.0, 0.05 * (b.gap - narrowest))) for b in bezels]
+    return [
+        b if b.gap is None else replace(b, penalty=b.penalty + min(1.0, 0.05 * (b.gap - narrowest)))
+        for b in bezels
+    ]
 
 
 def _bezel_quality(bezel: _Bezel, bright: float) -> float:
