@@ -919,8 +919,8 @@ FLANK = 0.5  # of a blurred edge's peak gradient: the most its flank, a px or tw
 
 
 def _flank_of(line: _Line, edge: _Line, u: NDArray[np.float64]) -> bool:
-    """Whether ``line`` is a flank of the stronger ``edge``: as rising or falling, under ``FLANK`` of
-    its strength, and crossing it between the side's first and last samples (along-side ``u``)."""
+    """Whether ``line`` is a flank of ``edge``: rising or falling as it does, under ``FLANK`` of the
+    edge's strength, and crossing it between the side's first and last samples (along-side ``u``)."""
     first = line.offset - edge.offset + (line.slope - edge.slope) * u[0]
     last = line.offset - edge.offset + (line.slope - edge.slope) * u[-1]
     return line.polarity == edge.polarity and line.strength < FLANK * edge.strength and first * last <= 0
@@ -936,10 +936,10 @@ def _band_mask(scan: _SideScan, inner: _Line, outer_offsets: NDArray[np.float64]
     return np.asarray((at >= lo + margin) & (at <= hi - margin), dtype=np.bool_)
 
 
-# a screen's edge and its body's outline are parallel: fitted in 1-degree steps (``_SLOPES``) their
-# slopes differ by one step at most (tan 1.7 degrees); a hypothesis whose outline is further off, an
-# edge's flank or a line in the dark UI taken for the screen's edge, is the less likely
-PARALLEL_SLOPE = 0.03
+# a screen's edge and its body's outline are parallel: fitted on the grid of ``_SLOPES`` their slopes
+# differ by one step at most; a hypothesis whose outline is further off, an edge's flank or a line in
+# the dark UI taken for the screen's edge, is the less likely
+PARALLEL_SLOPE = 1.5 * float(np.diff(_SLOPES).min())
 SKEWED_OUTLINE = 0.5  # bezel quality lost: half an outline's credit (``_Bezel.outline`` is up to 1)
 
 
