@@ -240,6 +240,15 @@ def test_the_next_icon_of_a_list_s_column_is_no_caption() -> None:
     assert attach_captions([gear, star], w / h) == [gear, star]
 
 
+def test_an_image_takes_no_caption() -> None:
+    # 960 x 619 px (an HMI, bench seed 0 #75): an image 412 x 289 px, a switch's label "Run" below its
+    # corner; an icon's tile takes it, an image does not
+    w, h = 960, 619
+    image = (WidgetKind.IMAGE, ScreenBox(546 / w, 100 / h, 960 / w, 389 / h), "", 1.0)
+    label = (WidgetKind.TEXT, ScreenBox(876 / w, 437 / h, 930 / w, 480 / h), "Run", 0.99)
+    assert attach_captions([image, label], w / h) == [image, label]
+
+
 def test_a_row_s_two_lines_boxed_as_one_take_no_caption() -> None:
     # 449 x 960 px: "Apples" over "$2 per kg", unread, one blob 77 x 48 px; the next row's title below
     w, h = 449, 960
@@ -424,6 +433,16 @@ def test_an_image_card_with_its_icon_is_one_widget_and_a_panel_of_widgets_is_non
     buttons = [[40, 120, 200, 160], [220, 120, 400, 160]]
     raws = merge_text_and_boxes([], np.array([card, *buttons], np.int64), size, WidgetConfig())
     assert {r.box for r in raws} == {tuple(b) for b in buttons}
+
+
+def test_an_image_card_whose_outline_and_icon_are_in_pieces_is_one_widget() -> None:
+    # 440 x 960 px (a dark HMI, bench seed 0 #27): a faint card outlined in part (a piece of its left
+    # side), its icon two strokes apart; it holds them, no widgets spread across it
+    size = (440, 960)
+    card = [237, 158, 431, 597]
+    pieces = [[237, 161, 245, 597], [317, 361, 327, 371], [326, 377, 335, 384]]
+    raws = merge_text_and_boxes([], np.array([card, *pieces], np.int64), size, WidgetConfig())
+    assert {r.box for r in raws} == {tuple(card)}
 
 
 def test_a_button_framing_a_row_of_texts_is_one_widget_and_a_card_s_lines_are_two() -> None:

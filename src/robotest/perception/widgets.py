@@ -442,6 +442,9 @@ def _without_edge_bands(ink: NDArray[np.bool_]) -> NDArray[np.bool_]:
 # ---------------------------------------------------------------------------------------------- merging
 
 
+SPREAD = 0.5  # of a container's width or height: what it holds spans it (an image's icon does not)
+
+
 @dataclass(frozen=True, slots=True)
 class _Raw:
     box: Box
@@ -523,13 +526,14 @@ def merge_text_and_boxes(
         )
         small_parent = part_of & (cand_areas[:, None] <= config.container_fraction * w * h)
         is_part = small_parent.any(axis=0)
-        # containers (cards, list panels) are not widgets when they hold several widgets (an icon's
-        # strokes are one: an image card with its icon is no container)
-        holds = inside[:, ~is_part].sum(axis=1)
-        if len(text_boxes):
-            holds = holds + (_overlap_fraction(text_boxes, candidates) > 0.8).sum(axis=0)
+        # containers (cards, list panels) are not widgets: the widgets they hold spread across them,
+        # where an image card's icon, one box or its strokes', sits in its middle
+        texts_in = _overlap_fraction(text_boxes, candidates) > 0.8  # texts x candidates
         large = cand_areas > config.container_fraction * w * h
-        container = (holds >= 2) & large
+        container = np.zeros(len(candidates), bool)
+        for c in np.flatnonzero(large):
+            held_boxes = np.vstack([candidates[inside[c] & ~is_part], text_boxes[texts_in[:, c]]])
+            container[c] = _spread_over(held_boxes, candidates[c], config.closing_px + 1)
         # and what lies in a large box that is no container is part of that one widget (an image
         # card's icon)
         is_part |= (part_of & (large & ~container)[:, None]).any(axis=0)
@@ -537,6 +541,23 @@ def merge_text_and_boxes(
             x0, y0, x1, y1 = (int(v) for v in box)
             raws.append(_Raw((x0, y0, x1, y1), "", 1.0, True))
     return raws
+
+
+def _spread_over(members: Boxes, box: NDArray[np.int64], inset: int) -> bool:
+    """Whether two or more ``members`` lie ``inset`` px or more inside ``box`` and, together, span
+    half its width or height: the widgets of a panel do, an image's icon does not. What lies closer
+    is its own outline, broken where it is faint."""
+    x0, y0, x1, y1 = (int(v) for v in box)
+    members = members[
+        (members[:, 0] >= x0 + inset)
+        & (members[:, 1] >= y0 + inset)
+        & (members[:, 2] <= x1 - inset)
+        & (members[:, 3] <= y1 - inset)
+    ]
+    if len(members) < 2:
+        return False
+    mx0, my0, mx1, my1 = _enclosing(members)
+    return bool(mx1 - mx0 >= SPREAD * (x1 - x0) or my1 - my0 >= SPREAD * (y1 - y0))
 
 
 def _lone_characters_to_glyphs(lines: list[TextLine], boxes: Boxes) -> Boxes:
@@ -942,12 +963,18 @@ def _alone(found: list[tuple[WidgetKind, ScreenBox, str, float]], icon: int, cap
     return True
 
 
+ICON_AREA = 0.05  # of the screen's area: a tablet launcher's tile with its caption is 0.035, an image 0.09
+
+
 def _is_icon(kind: WidgetKind, box: ScreenBox, text: str, screen_aspect: float) -> bool:
     """A roughly square shape (a button, an image, a squat blob taken for a switch), or a lone
     character (an icon read as one, a row's number). Not much wider than tall: a list row's title
     and subtitle, boxed as one blob, are 1.6 times as wide and would take the next row's title as
-    a caption."""
-    if not 0.6 <= box.width * screen_aspect / max(box.height, 1e-9) <= 1.5:
+    a caption. No larger than an icon: an image card takes no caption."""
+    if (
+        box.width * box.height > ICON_AREA
+        or not 0.6 <= box.width * screen_aspect / max(box.height, 1e-9) <= 1.5
+    ):
         return False
     if kind is WidgetKind.TEXT:
         return len(text.strip()) == 1
