@@ -17,15 +17,19 @@ from robotest.perception.screen import (
     _completed,
     _outline_quads,
     _value_float,
+    camera_cutout_at_top,
     camera_to_screen,
     detect_screen,
     fit_screen_in_body,
     follow_ring,
+    homography_for,
     polygon_area,
+    rectified_size_for,
     rectify,
     reduce_to_quad,
     ring_of,
     screen_to_camera,
+    warp,
 )
 from robotest.sim.rig import SimRigConfig, Theme, build_sim_rig
 from robotest.sim.scene import PlacementOptions
@@ -191,6 +195,26 @@ def test_detects_simulated_screens_that_once_failed(app: str, dut: str, theme: T
     corners = np.asarray(detection.corners_px)
     worst = min(float(np.linalg.norm(np.roll(corners, k, 0) - visible, axis=1).max()) for k in range(4))
     assert worst < 3.0, (corners, visible)
+
+
+@pytest.mark.parametrize(
+    ("dut", "theme", "cutout"),
+    [
+        ("phone-notch", "light", True),
+        ("phone-notch", "dark", True),
+        ("phone-punch-hole", "light", True),
+        ("phone-punch-hole", "dark", True),
+        ("phone-regular", "light", False),  # its nav bar's home button, dark on light, is no cutout
+    ],
+)
+def test_a_camera_cutout_shows_at_the_top_of_an_upright_phone_screen_only(
+    dut: str, theme: Theme, cutout: bool
+) -> None:
+    image, visible = _simulated_photo(SimRigConfig(app="settings", dut=dut, theme=theme, seed=5))
+    size = rectified_size_for(visible, ScreenConfig(rectified_long_side=480))
+    upright = warp(image, homography_for(visible, size), size)
+    assert camera_cutout_at_top(upright) is cutout
+    assert not camera_cutout_at_top(np.ascontiguousarray(upright[::-1, ::-1]))
 
 
 def _phone_beside_the_arm(*, wood_grain: bool) -> tuple[np.ndarray, np.ndarray]:

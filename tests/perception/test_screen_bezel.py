@@ -204,6 +204,18 @@ def test_an_unsure_reading_is_tipped_by_where_the_ui_lies() -> None:
     assert np.abs(by_margins[0] - [80, 80]).max() < 1.0
 
 
+def test_a_camera_cutout_marks_the_top_whatever_the_layout_says() -> None:
+    # the panel filled from its bottom (a chat's latest messages), the camera's notch at its top: an
+    # unsure reading would leave the layout to put the top at the photo's bottom; the notch decides
+    panel = np.ascontiguousarray(draw_sparse_panel()[::-1, ::-1])
+    cv2.rectangle(panel, (190, 0), (290, 14), (0, 0, 0), -1)
+    image = np.full((480, 640, 3), DESK, np.uint8)
+    image[80:400, 80:560] = panel
+    quad = corners(80, 80, 480, 320)
+    oriented = choose_orientation(image, np.roll(quad, 2, axis=0), ScreenConfig(), up_scorer=lambda _: 0.5)
+    assert np.abs(oriented[0] - [80, 80]).max() < 1.0
+
+
 def draw_dark_device_with_a_faint_screen_edge() -> np.ndarray:
     """A dark UI (dim text on near-black) whose edge fades softly into the black bezel: the fall
     from screen to bezel is ~1.6 grey levels per px, below what a lit screen's edge shows."""

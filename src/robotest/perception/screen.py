@@ -1356,6 +1356,36 @@ def top_heaviness(rectified: BgrImage) -> float:
     return (top - bottom) / max(top + bottom, 1.0)
 
 
+CUTOUT_BAND = 0.06  # of a rectified screen's height: a notch or a punch hole lies within this of its top
+CUTOUT_DARK = 15.0  # grey levels: a cutout is within this of the screen's darkest, this much under beside it
+
+
+def camera_cutout_at_top(rectified: BgrImage) -> bool:
+    """Whether the front camera's cutout (a notch, a punch hole) shows at the top edge: a blob as dark
+    as the screen's darkest, centred on the edge, darker than what lies on either side of it by far.
+    A phone's UI is upright with it at the top (upside-down portrait is off on phones that have one)."""
+    h, w = rectified.shape[:2]
+    grey = cv2.cvtColor(rectified, cv2.COLOR_BGR2GRAY)
+    band = grey[: max(2, round(CUTOUT_BAND * h))]
+    unlit = float(np.percentile(grey, 0.1))
+    dark = np.asarray(band <= unlit + CUTOUT_DARK, np.uint8)
+    count, labels, stats, _ = cv2.connectedComponentsWithStats(dark, connectivity=8)
+    near, far = max(2, w // 80), max(5, w // 30)  # the ring beside it, clear of its blurred rim
+    for k in range(1, count):
+        x, y, bw, bh, _ = (int(v) for v in stats[k])
+        centred = abs(x + bw / 2 - w / 2) <= 0.05 * w
+        if not centred or not 0.03 * w <= bw <= 0.5 * w or bh < 0.01 * h or x < far or x + bw > w - far:
+            continue
+        rows = band[y : y + bh]
+        beside = np.concatenate(
+            [rows[:, x - far : x - near].ravel(), rows[:, x + bw + near : x + bw + far].ravel()]
+        )
+        inside = grey[y : y + bh, x : x + bw][labels[y : y + bh, x : x + bw] == k]
+        if float(np.median(beside)) - float(np.median(inside)) >= CUTOUT_DARK:
+            return True
+    return False
+
+
 def _rotations(quad: Quad) -> list[Quad]:
     return [np.roll(quad, -k, axis=0) for k in range(4)]
 
@@ -1398,11 +1428,15 @@ def choose_orientation(
     for q in options:
         size = rectified_size_for(q, ScreenConfig(rectified_long_side=480))
         rects.append(warp(image, homography_for(q, size), size))
-    if up_scorer is None:
-        return options[int(np.argmax([alignment_score(r) for r in rects]))]
-    # the reading of its text lines decides; where the UI's weight lies tips a reading the scorer is
-    # unsure of (small text, the arm over it): the two ways up differ by twice a rect's heaviness
-    votes = [up_scorer(r) + 0.25 * top_heaviness(r) for r in rects]
+    cutouts = [float(camera_cutout_at_top(r)) for r in rects]
+    if up_scorer is None:  # the layout's alignment (-1..1) decides, unless the cutout marks the top
+        return options[
+            int(np.argmax([alignment_score(r) + 2.0 * c for r, c in zip(rects, cutouts, strict=True)]))
+        ]
+    # the reading of its text lines decides, unless the camera's cutout marks the top (as surely as a
+    # reading all one way); where the UI's weight lies tips a reading the scorer is unsure of (small
+    # text, the arm over it): the two ways up differ by twice a rect's heaviness
+    votes = [up_scorer(r) + 0.25 * top_heaviness(r) + c for r, c in zip(rects, cutouts, strict=True)]
     return options[int(np.argmax(votes))]
 
 
