@@ -1363,7 +1363,7 @@ CUTOUT_DARK = 15.0  # grey levels: a cutout is within this of the screen's darke
 def camera_cutout_at_top(rectified: BgrImage) -> bool:
     """Whether the front camera's cutout (a notch, a punch hole) shows at the top edge: a blob as dark
     as the screen's darkest, centred on the edge, darker than what lies on either side of it by far.
-    A phone's UI is upright with it at the top (upside-down portrait is off on phones that have one)."""
+    A phone that has one shows its UI upright with it at the top (it does not turn its UI upside down)."""
     h, w = rectified.shape[:2]
     grey = cv2.cvtColor(rectified, cv2.COLOR_BGR2GRAY)
     band = grey[: max(2, round(CUTOUT_BAND * h))]

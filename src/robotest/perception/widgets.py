@@ -963,7 +963,9 @@ def _alone(found: list[tuple[WidgetKind, ScreenBox, str, float]], icon: int, cap
     return True
 
 
-ICON_AREA = 0.05  # of the screen's area: a tablet launcher's tile with its caption is 0.035, an image 0.09
+# of the screen's area: on the bench's photos (seed 0) a launcher's icon with its caption is 0.035 at most,
+# an image card 0.09 (median)
+ICON_AREA = 0.05
 
 
 def _is_icon(kind: WidgetKind, box: ScreenBox, text: str, screen_aspect: float) -> bool:
