@@ -559,6 +559,20 @@ def test_a_blurred_dark_checkbox_is_a_toggle_and_a_status_icon_is_not() -> None:
     assert guess_kind(screen, battery, False, clock) is WidgetKind.BUTTON
 
 
+def test_an_hmi_s_slider_is_one_and_a_full_width_button_is_not() -> None:
+    # 960 x 569 px (a dark HMI, bench seed 0 #11): a slider's track 550 px long with its knob, 27 px
+    # tall (0.047 of the screen), textured enough to pass for an image; a full-width button, 36 px
+    w, h = 960, 569
+    screen = np.full((h, w, 3), 40, np.uint8)
+    cv2.line(screen, (50, 152), (590, 152), (90, 90, 90), 5)
+    cv2.line(screen, (50, 152), (300, 152), (220, 140, 90), 5)
+    cv2.circle(screen, (300, 152), 12, (220, 140, 90), -1)
+    cv2.rectangle(screen, (46, 300), (914, 336), (200, 120, 80), -1)
+    screen = np.asarray(cv2.GaussianBlur(screen, (0, 0), 1.5), np.uint8)
+    assert guess_kind(screen, _Raw((46, 139, 596, 166), "", 1.0, True), False) is WidgetKind.SLIDER
+    assert guess_kind(screen, _Raw((46, 300, 914, 336), "", 1.0, True), False) is WidgetKind.BUTTON
+
+
 def test_a_checkbox_takes_an_unread_label_centred_on_its_row() -> None:
     # 960 x 571 px (an HMI): "Show tutorial", too small to read, boxed as a line 81 x 12 px at the
     # row's start; the checkbox 19 px at its end, 0.8 of the width away

@@ -623,6 +623,9 @@ def join_unread_text(raws: list[_Raw], size: tuple[int, int]) -> list[_Raw]:
 
 
 STATUS_BAR = 0.05  # of the screen's height: the band at its top where the status icons are
+# of the screen's height: a slider's track with its knob is thinner (on an HMI 27 of 569 px, 0.047); an
+# empty input field (0.054 on an HMI) and a full-width button (0.06) are not
+SLIDER_HEIGHT = 0.05
 
 
 def guess_kind(
@@ -672,7 +675,7 @@ def guess_kind(
         if aspect > 2.5:
             return WidgetKind.INPUT  # an outlined, mostly empty field holding a hint or a value
         return WidgetKind.BUTTON
-    if aspect > 6 and bh < 0.045 * h:
+    if aspect > 6 and bh < SLIDER_HEIGHT * h:
         return WidgetKind.SLIDER
     if 1.3 <= aspect <= 2.8 and 0.018 * h <= bh < 0.07 * h:
         return WidgetKind.SWITCH
