@@ -16,6 +16,7 @@ import itertools
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
+from typing import NamedTuple
 
 import cv2
 import numpy as np
@@ -961,6 +962,16 @@ class _Band:
     floor: float  # the brightness of its darkest tenth along the side (where glare is weakest)
 
 
+class _BandEnd(NamedTuple):
+    """Where a bezel hypothesis's band ends."""
+
+    gap: float | None  # px from the screen's edge to the outline; None: the band runs to the scan's end
+    band: _Band
+    outline: float  # as ``_Bezel.outline``
+    darkest: float  # as ``_Bezel.darkest``
+    skewed: bool  # the outline is not parallel to the screen's edge
+
+
 def _band_stats(
     scan: _SideScan,
     inner: _Line,
@@ -1016,12 +1027,11 @@ def _bezels(scan: _SideScan, screen_bright: float) -> list[_Bezel]:
     for j, inner in enumerate(lines):
         if any(_flank_of(inner, edge, scan.u) for edge in lines):
             continue  # tilted across a stronger edge, it only found that edge's flank
-        # gap, band, outline, darkest, skewed
-        found: tuple[float | None, _Band, float, float, bool] | None = None
+        found: _BandEnd | None = None
         # a band from a lit screen's clear edge (as strong as the side's strongest) that goes on past
         # a real boundary (a thin bezel's outline, then the body's side) may end there too (from a
         # dark UI's faint edges more hypotheses only make more wrong combinations)
-        boundaries: list[tuple[float, _Band, float, float, bool]] = []  # as ``found``, with its width
+        boundaries: list[_BandEnd] = []
         clear_edge = inner.strength >= 0.8 * strongest
         for outer in [*lines[j + 1 :], None]:
             outer_offsets = outer.offset + outer.slope * scan.u if outer is not None else end
@@ -1039,7 +1049,7 @@ def _bezels(scan: _SideScan, screen_bright: float) -> list[_Bezel]:
             if outer is None and found is not None:
                 break  # the band ends at a seen outline: that is the bezel
             beyond = _beyond_level(scan, outer) if outer is not None else None
-            found = (
+            found = _BandEnd(
                 gap if outer is not None else None,
                 band,
                 outer.strength / strongest if outer is not None else 0.5,
@@ -1047,12 +1057,14 @@ def _bezels(scan: _SideScan, screen_bright: float) -> list[_Bezel]:
                 outer is not None and abs(outer.slope - inner.slope) > PARALLEL_SLOPE,
             )
             if clear_edge and beyond is not None and abs(beyond - band.level) > 8.0:
-                boundaries.append((gap, *found[1:]))
+                boundaries.append(found)
         if found is None:
             continue
         # the body's side beyond a thin bezel is at least half as wide as the bezel: a boundary close
         # to the band's end is that end's blur
-        ends = [b for b in boundaries if found[0] is None or b[0] <= found[0] / 1.5]
+        ends = [
+            b for b in boundaries if found.gap is None or (b.gap is not None and b.gap <= found.gap / 1.5)
+        ]
         for width, band, outline, darkest, skewed in [*ends, found]:
             # a band lifted by glare over the limit in part of the side: only from a screen's edge
             # that is brighter inside (a dark UI's panel beside the bezel is as dark as it)

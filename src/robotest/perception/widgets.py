@@ -442,9 +442,6 @@ def _without_edge_bands(ink: NDArray[np.bool_]) -> NDArray[np.bool_]:
 # ---------------------------------------------------------------------------------------------- merging
 
 
-SPREAD = 0.5  # of a container's width or height: what it holds spans it (an image's icon does not)
-
-
 @dataclass(frozen=True, slots=True)
 class _Raw:
     box: Box
@@ -541,6 +538,9 @@ def merge_text_and_boxes(
             x0, y0, x1, y1 = (int(v) for v in box)
             raws.append(_Raw((x0, y0, x1, y1), "", 1.0, True))
     return raws
+
+
+SPREAD = 0.5  # of a container's width or height: what it holds spans it (an image's icon does not)
 
 
 def _spread_over(members: Boxes, box: NDArray[np.int64], inset: int) -> bool:
