@@ -170,6 +170,8 @@ def _simulated_photo(config: SimRigConfig) -> tuple[np.ndarray, np.ndarray]:
         ("banking", "hmi-7in-framed", "light", 100080),
         ("hmi", "phone-punch-hole", "dark", 100083),
         ("banking", "hmi-7in-framed", "light", 100120),
+        ("diet", "hmi-7in", "dark", 100066),
+        ("diet", "hmi-7in", "dark", 100106),
     ],
 )
 def test_detects_simulated_screens_that_once_failed(app: str, dut: str, theme: Theme, seed: int) -> None:
@@ -185,8 +187,10 @@ def test_detects_simulated_screens_that_once_failed(app: str, dut: str, theme: T
     # body lies on to a notebook beyond (528 px). Seed 0 #187, seed 1 #80: a blurred edge's flank, a line
     # tilted across it, taken for the screen's edge (20, 6 px); seed 1 #83: a line in the dark UI whose
     # outline is not parallel to it taken for the screen's edge (5 px); seed 1 #120: a light framed
-    # HMI's unlit strip as dark as its bezel (within 2 levels) taken for screen (29 px). Each within the
-    # bench's 3 px p95
+    # HMI's unlit strip as dark as its bezel (within 2 levels) taken for screen (29 px). Seed 1 #66,
+    # #106: a dark UI exactly as dark as its bezel, its own boundaries a margin further in taken for
+    # the screen's on every side (21 px), where only the panel's unlit border shows the edge. Each
+    # within the bench's 3 px p95
     placement = PlacementOptions(mode="free", camera_tilt_deg=(0.0, 12.0))
     config = SimRigConfig(app=app, dut=dut, theme=theme, seed=seed, placement=placement)
     image, visible = _simulated_photo(config)

@@ -1,7 +1,7 @@
 """The bezel model of screen recognition on drawn devices: the screen's edge is the inner edge of a
 uniform dark band before the body's outline; an invisible edge (a dark UI on a black bezel) is put
-where the other sides' bezel width says; unlit glass along a side is not screen; text orientation
-and which way is up."""
+where the other sides' bezel width says, or where the panel's unlit border shows as a faint line;
+unlit glass along a side is not screen; text orientation and which way is up."""
 
 from __future__ import annotations
 
@@ -20,6 +20,7 @@ from robotest.perception.screen import (
     detect_screen,
     extend_to_body,
     fit_screen_in_body,
+    panel_edge_quad,
     polygon_area,
     text_line_mass,
     top_heaviness,
@@ -319,3 +320,61 @@ def test_the_desk_between_a_screen_and_a_dark_object_is_no_part_of_the_screen() 
     value = np.asarray(cv2.cvtColor(dark, cv2.COLOR_BGR2GRAY), np.uint8)
     edges = np.asarray(cv2.Canny(cv2.GaussianBlur(value, (3, 3), 0), 40, 120), np.uint8)
     assert not _desk_between(value, edges, screen, corners(x0, y0, 120, 90))
+
+
+PANEL_BODY = corners(200, 40, 240, 400)
+PANEL_BEZEL = 24
+
+
+def draw_dark_device_showing_its_panel_edge(housing: int = 0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """A dark UI exactly as dark as its bezel, around a lighter card 16 px in from the panel's edge,
+    and between the two the panel's unlit border: a 1-px line 6 levels darker (3 once blurred); the
+    photo, the panel's corners and the card's. ``housing``: px of housing over the panel's bottom,
+    which hide the line there."""
+    image = np.full((480, 640), float(DESK[0]), np.float32)
+    (x0, y0), (x1, y1) = PANEL_BODY[0].astype(int), PANEL_BODY[2].astype(int)
+    cv2.rectangle(image, (x0, y0), (x1 - 1, y1 - 1), 30.0, -1)
+    px0, py0, px1, py1 = x0 + PANEL_BEZEL, y0 + PANEL_BEZEL, x1 - PANEL_BEZEL, y1 - PANEL_BEZEL - housing
+    cv2.rectangle(image, (px0 - 1, py0 - 1), (px1, py1), 24.0, 1)
+    if housing:
+        cv2.rectangle(image, (px0 - 1, py1 - 1), (px1, py1 + 1), 30.0, -1)
+    margin = 16
+    cv2.rectangle(image, (px0 + margin, py0 + margin), (px1 - margin - 1, py1 - margin - 1), 60.0, -1)
+    for row in range(py0 + margin + 20, py1 - margin - 20, 26):
+        cv2.rectangle(image, (px0 + margin + 12, row), (px0 + margin + 120, row + 7), 110.0, -1)
+    noisy = image + np.random.default_rng(0).normal(0, 1.5, image.shape)
+    grey = np.asarray(cv2.GaussianBlur(np.clip(noisy, 0, 255), (0, 0), 0.8), np.uint8)
+    panel = corners(px0, py0, px1 - px0, py1 - py0)
+    card = corners(px0 + margin, py0 + margin, px1 - px0 - 2 * margin, py1 - py0 - 2 * margin)
+    return np.repeat(grey[..., None], 3, axis=2), panel, card
+
+
+def test_a_dark_ui_as_dark_as_its_bezel_is_found_by_its_panels_edge() -> None:
+    # the card's outline, 16 px inside the panel on every side, is as good a bezel as the real one
+    image, panel, card = draw_dark_device_showing_its_panel_edge()
+    detection = detect_screen(image)
+    assert detection.found
+    found = np.asarray(detection.corners_px)
+    assert min(float(np.abs(np.roll(found, k, 0) - panel).max()) for k in range(4)) < 1.5, found
+    moved = panel_edge_quad(_value_float(image), PANEL_BODY, card, 48)
+    assert moved is not None
+    assert np.abs(moved - panel).max() < 1.5
+
+
+def test_a_side_under_a_housing_keeps_its_place_when_the_panels_edge_is_moved() -> None:
+    image, panel, _ = draw_dark_device_showing_its_panel_edge(housing=30)
+    moved = panel_edge_quad(_value_float(image), PANEL_BODY, panel, 48)
+    assert moved is not None
+    assert np.abs(moved - panel).max() < 1.5
+    # without a screen found to keep a side of, the side is put as far in as the others
+    placed = panel_edge_quad(_value_float(image), PANEL_BODY, None, 48)
+    assert placed is not None
+    assert abs(placed[2, 1] - (panel[2, 1] + 30)) < 1.5
+
+
+@pytest.mark.parametrize("screen_colour", [200, 18])
+def test_a_lit_screens_edge_is_no_panel_edge_line(screen_colour: int) -> None:
+    # the bezel between the lit screen and the desk is a dark band between two rises, not a line
+    x, y, w, h = SCREEN
+    body = corners(x - BEZEL, y - BEZEL, w + 2 * BEZEL, h + 2 * BEZEL)
+    assert panel_edge_quad(_value_float(draw_device(screen_colour)), body, None, 48) is None

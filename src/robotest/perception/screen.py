@@ -7,7 +7,8 @@ their outlines (the arm across a body merges with it). They are scored so desk d
 is emissive, framed by a darker uniform bezel, textured by its UI and rectangular. The winner's
 sides are then re-located at full resolution from gradient profiles across each side, and fitted
 robustly (outliers come from the arm, a notch or rounded corners), and the corners are the side
-lines' intersections.
+lines' intersections. A dark UI as dark as its bezel shows its edge only as the faint line of the
+panel's unlit border inside the body's outline: where that line holds the screen found, it wins.
 """
 
 from __future__ import annotations
@@ -1188,6 +1189,145 @@ def fit_screen_in_body(
     return quad, 0.5 * n_seen / 4 + 0.25 * max(0.0, 1.0 - spread / 0.5) + 0.25 * darkest
 
 
+PANEL_LINE_DEPTH = 1.0  # grey levels a panel's edge line lies under the bezel and the screen beside it
+PANEL_LINE_AGREE = 1.25  # the widest bezel width at which the line is seen over the narrowest
+HOUSING_WIDTHS = (1.6, 3.0)  # a housing's bezel, in bezel widths: a side within this keeps its place
+_PANEL_LINE_RIM = 6.0  # px inside a body's outline that its blurred edge spans
+_PANEL_LINES_PER_SIDE = 5  # the outermost lines per side that are combined
+_LINE_TILTS = np.tan(np.radians(np.linspace(-1.0, 1.0, 21)))  # of a panel's edge against its outline
+
+
+def _outline_aligned_profile(
+    scan: _SideScan, outline: _Line, rel: NDArray[np.float64]
+) -> NDArray[np.float64]:
+    """The median along the side of its profiles, at ``rel`` px outward of ``outline`` (which may be
+    tilted against the scanned side)."""
+    rows = [
+        np.interp(outline.offset + outline.slope * scan.u[r] + rel, scan.offsets, scan.profiles[r])
+        for r in range(len(scan.u))
+    ]
+    return np.asarray(np.median(np.asarray(rows), axis=0), np.float64)
+
+
+def _panel_lines(profile: NDArray[np.float64], rel: NDArray[np.float64], limit: float) -> list[float]:
+    """Bezel widths (px inside the outline, up to ``limit``, outermost first) at which ``profile`` dips
+    in a thin line: ``PANEL_LINE_DEPTH`` under the levels 1.5-3.5 px either side, those two alike (a
+    line, not a step such as a lit screen's edge), and a flat band (the bezel) from it to the outline."""
+    found: list[float] = []
+    for j in range(len(rel) - 1, -1, -1):
+        p = float(rel[j])
+        if p > -_PANEL_LINE_RIM - 3.5:
+            continue  # too close to the outline for a bezel band between the two
+        if p < -limit:
+            break
+        inner = float(profile[(rel >= p - 3.5) & (rel <= p - 1.5)].mean())
+        outer = float(profile[(rel >= p + 1.5) & (rel <= p + 3.5)].mean())
+        depth = min(inner, outer) - float(profile[j])
+        if depth < PANEL_LINE_DEPTH or profile[j] > profile[max(0, j - 2) : j + 3].min():
+            continue
+        if abs(inner - outer) > max(3.0, depth):
+            continue
+        band = profile[(rel >= p + 2.0) & (rel <= -_PANEL_LINE_RIM)]
+        if band.size >= 4 and float(band.max() - band.min()) <= 4.0:
+            found.append(-p)
+    return found
+
+
+def panel_edge_quad(
+    value_f: NDArray[np.float32], body: Quad, current: Quad | None, samples: int
+) -> Quad | None:
+    """The screen in a device ``body`` told by the panel's own edge. Between the bezel and the
+    screen's light runs the glass over the panel's unlit border: a thin line a level or two darker
+    than both, parallel to the outline one bezel width inside it. A dark UI as dark as its bezel has
+    no other edge there, and its own boundaries further in pass for the screen's. The line must show
+    on three or four sides at widths that agree (``PANEL_LINE_AGREE``). A side without it keeps
+    ``current``'s side (the screen found so far) where that lies a housing's width inside the outline
+    (``HOUSING_WIDTHS``), else lies as far in as the others. None if fewer sides show it."""
+    size = math.sqrt(abs(polygon_area(body)))
+    limit = 0.2 * size
+    rel = np.arange(-limit - 4.0, 4.0, 0.5)
+    scans: list[_SideScan] = []
+    outlines: list[_Line] = []
+    options: list[list[float | None]] = []
+    for i in range(4):
+        scan = _scan_side(value_f, body[i], body[(i + 1) % 4], limit + 8.0, samples, 0.5, 1.0)
+        near = [ln for ln in scan.lines if abs(ln.offset) <= _PANEL_LINE_RIM]
+        if not near:
+            return None
+        outline = max(near, key=lambda ln: ln.strength)
+        scans.append(scan)
+        outlines.append(outline)
+        widths = _panel_lines(_outline_aligned_profile(scan, outline, rel), rel, limit)
+        options.append([*widths[:_PANEL_LINES_PER_SIDE], None])
+    best: tuple[tuple[int, float], tuple[float | None, ...]] | None = None
+    for combo in itertools.product(*options):
+        seen = [w for w in combo if w is not None]
+        if len(seen) < 3 or max(seen) > PANEL_LINE_AGREE * min(seen):
+            continue
+        key = (len(seen), -sum(seen))  # the most sides, then the outermost lines
+        if best is None or key > best[0]:
+            best = (key, combo)
+    if best is None:
+        return None
+    typical = float(np.median([w for w in best[1] if w is not None]))
+    if current is None:
+        kept, insets = body, np.zeros(4)
+    else:  # ``current``'s corners in the body's order, so that side i of each is the same side
+        shift = min(
+            range(4), key=lambda k: float(np.linalg.norm(np.roll(current, k, axis=0) - body, axis=1).mean())
+        )
+        kept, insets = np.roll(current, shift, axis=0), _insets(body, current) * size
+    low, high = HOUSING_WIDTHS
+    fits = []
+    for i, width in enumerate(best[1]):
+        if width is None and low * typical <= insets[i] <= high * typical:
+            p, q = kept[i], kept[(i + 1) % 4]
+        else:
+            o = outlines[i]
+            edge = _Line(o.offset - (typical if width is None else width), o.slope, o.strength, 1)
+            p, q = _line_points(scans[i], edge if width is None else _tilted_to_line(scans[i], edge))
+        fits.append(_SideFit(p, (q - p) / float(np.linalg.norm(q - p)), 1.0, 1.0, 0.0))
+    return _intersect_fits(fits)
+
+
+def _tilted_to_line(scan: _SideScan, edge: _Line) -> _Line:
+    """``edge`` (at a panel line found parallel to the outline) turned and moved to where the line
+    lies darkest: the panel's edge is at another depth than the body's outline, so perspective may
+    tilt the two apart a little."""
+    rel = np.arange(-2.0, 2.01, 0.25)
+    best = (0.0, edge)
+    for tilt in _LINE_TILTS:
+        line = _Line(edge.offset, edge.slope + float(tilt), edge.strength, edge.polarity)
+        profile = _outline_aligned_profile(scan, line, rel)
+        j = int(np.argmin(profile))
+        depth = float(min(profile[0], profile[-1]) - profile[j])
+        if depth > best[0]:
+            best = (depth, _Line(edge.offset + float(rel[j]), line.slope, edge.strength, edge.polarity))
+    return best[1]
+
+
+def _within(outer: Quad, inner: Quad, tolerance: float = 2.0) -> bool:
+    """Every corner of ``inner`` lies inside ``outer``, up to ``tolerance`` px outside it."""
+    contour = outer.astype(np.float32).reshape(-1, 1, 2)
+    return all(cv2.pointPolygonTest(contour, (float(x), float(y)), True) >= -tolerance for x, y in inner)
+
+
+def _out_to_panel_edge(
+    value_f: NDArray[np.float32], quad: Quad, bodies: list[Quad], image_area: float, config: ScreenConfig
+) -> Quad:
+    """``quad``, or the panel's edge in the smallest body holding it where that edge holds it and
+    runs further out (a dark UI's own boundary taken for the screen's)."""
+    holding = [b for b in bodies if _within(b, quad)]
+    if not holding:
+        return quad
+    body = min(holding, key=lambda b: abs(polygon_area(b)))
+    panel = panel_edge_quad(value_f, body, quad, config.side_samples)
+    if panel is None or not _plausible(panel, image_area, config) or not _within(panel, quad):
+        return quad
+    moved = min(float(np.linalg.norm(np.roll(panel, k, axis=0) - quad, axis=1).max()) for k in range(4))
+    return panel if moved > 3.0 else quad
+
+
 def _narrowest_agreed(gaps: list[float], ratio: float = 1.3) -> float | None:
     """The narrowest of ``gaps`` that another agrees with (within ``ratio``): a bezel width two sides
     show, not one side's stray edge."""
@@ -1753,8 +1893,8 @@ def detect_screen(
         return (0.6 * evidence + 0.4 * look) * texture, evidence * texture, quad
 
     fits = [f for _, cand in scored[: config.fit_candidates] if (f := judged(cand.quad / scale))]
-    for outline in _outline_quads(v_small, config):
-        body = outline / scale
+    bodies = [outline / scale for outline in _outline_quads(v_small, config)]
+    for body in bodies:
         fit = judged(body)
         if fit is not None and _bezel_inside(body, fit[2]):
             fits.append(fit)
@@ -1828,7 +1968,18 @@ def detect_screen(
         if not _plausible(settled[1], image_area, config):
             settled = None  # no screen has that shape (the arm cut a corner off): none is found
     if settled is None:
-        return ScreenDetection.not_found(best_score)
+        # no candidate held up, but a body may still show its panel's edge (a dark UI on its bezel)
+        panels = [
+            panel
+            for body in bodies
+            if (panel := panel_edge_quad(value_f, body, None, config.side_samples)) is not None
+            and _plausible(panel, image_area, config)
+        ]
+        if not panels:
+            return ScreenDetection.not_found(best_score)
+        settled = (best_score, max(panels, key=lambda q: abs(polygon_area(q))))
+    else:
+        settled = (settled[0], _out_to_panel_edge(value_f, settled[1], bodies, image_area, config))
     score, quad = settled
     prev_quad = (
         np.asarray(previous.corners_px, np.float64) if previous is not None and previous.found else None
