@@ -419,18 +419,24 @@ def _dedupe(candidates: list[_Candidate]) -> list[_Candidate]:
     return kept[:40]
 
 
+def _in_order_of(quad: Quad, reference: Quad) -> Quad:
+    """``quad``'s corners turned (cyclically) to match ``reference``'s: corner and side i of each are
+    the same."""
+    shift = min(
+        range(4), key=lambda k: float(np.linalg.norm(np.roll(quad, k, axis=0) - reference, axis=1).mean())
+    )
+    return np.roll(quad, shift, axis=0)
+
+
 def _quad_distance(a: Quad, b: Quad) -> float:
     """Mean corner distance under the best cyclic correspondence."""
-    return min(float(np.linalg.norm(a - np.roll(b, k, axis=0), axis=1).mean()) for k in range(4))
+    return float(np.linalg.norm(_in_order_of(b, a) - a, axis=1).mean())
 
 
 def _insets(outer: Quad, inner: Quad) -> NDArray[np.float64]:
     """Per side of ``outer``: how far inside it the matching side of ``inner`` runs (at its middle;
     negative: outside), as a share of ``outer``'s size."""
-    shift = min(
-        range(4), key=lambda k: float(np.linalg.norm(np.roll(inner, k, axis=0) - outer, axis=1).mean())
-    )
-    inner = np.roll(inner, shift, axis=0)
+    inner = _in_order_of(inner, outer)
     centre = outer.mean(axis=0)
     insets = np.empty(4)
     for i in range(4):
@@ -1272,11 +1278,8 @@ def panel_edge_quad(
     typical = float(np.median([w for w in best[1] if w is not None]))
     if current is None:
         kept, insets = body, np.zeros(4)
-    else:  # ``current``'s corners in the body's order, so that side i of each is the same side
-        shift = min(
-            range(4), key=lambda k: float(np.linalg.norm(np.roll(current, k, axis=0) - body, axis=1).mean())
-        )
-        kept, insets = np.roll(current, shift, axis=0), _insets(body, current) * size
+    else:
+        kept, insets = _in_order_of(current, body), _insets(body, current) * size
     low, high = HOUSING_WIDTHS
     fits = []
     for i, width in enumerate(best[1]):
@@ -1324,7 +1327,7 @@ def _out_to_panel_edge(
     panel = panel_edge_quad(value_f, body, quad, config.side_samples)
     if panel is None or not _plausible(panel, image_area, config) or not _within(panel, quad):
         return quad
-    moved = min(float(np.linalg.norm(np.roll(panel, k, axis=0) - quad, axis=1).max()) for k in range(4))
+    moved = float(np.linalg.norm(_in_order_of(panel, quad) - quad, axis=1).max())
     return panel if moved > 3.0 else quad
 
 
@@ -1813,10 +1816,7 @@ def _completed(quad: Quad) -> list[Quad]:
 def _contains(outer: Quad, inner: Quad) -> bool:
     """Every corner of ``inner`` lies inside ``outer`` (a pixel of tolerance), and it is much smaller
     (not the same screen with a strip more or less)."""
-    contour = outer.astype(np.float32).reshape(-1, 1, 2)
-    return abs(polygon_area(inner)) < 0.67 * abs(polygon_area(outer)) and all(
-        cv2.pointPolygonTest(contour, (float(x), float(y)), True) >= -1.0 for x, y in inner
-    )
+    return abs(polygon_area(inner)) < 0.67 * abs(polygon_area(outer)) and _within(outer, inner, 1.0)
 
 
 def _desk_between(value: GreyImage, edges: GreyImage, outer: Quad, inner: Quad) -> bool:
