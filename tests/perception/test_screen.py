@@ -172,6 +172,8 @@ def _simulated_photo(config: SimRigConfig) -> tuple[np.ndarray, np.ndarray]:
         ("banking", "hmi-7in-framed", "light", 100120),
         ("diet", "hmi-7in", "dark", 100066),
         ("diet", "hmi-7in", "dark", 100106),
+        ("diet", "phone-notch", "dark", 100162),
+        ("diet", "phone-regular", "dark", 100194),
     ],
 )
 def test_detects_simulated_screens_that_once_failed(app: str, dut: str, theme: Theme, seed: int) -> None:
@@ -189,8 +191,10 @@ def test_detects_simulated_screens_that_once_failed(app: str, dut: str, theme: T
     # outline is not parallel to it taken for the screen's edge (5 px); seed 1 #120: a light framed
     # HMI's unlit strip as dark as its bezel (within 2 levels) taken for screen (29 px). Seed 1 #66,
     # #106: a dark UI exactly as dark as its bezel, its own boundaries a margin further in taken for
-    # the screen's on every side (21 px), where only the panel's unlit border shows the edge. Each
-    # within the bench's 3 px p95
+    # the screen's on every side (21 px), where only the panel's unlit border shows the edge. Seed 1
+    # #162, #194: dark phones on a dark slate desk, the desk's darker parts traced as part of the body,
+    # so the screen fitted in it, right, did not lie evenly inside it and a UI's part or a quad out on
+    # the desk was taken (248, 19 px). Each within the bench's 3 px p95
     placement = PlacementOptions(mode="free", camera_tilt_deg=(0.0, 12.0))
     config = SimRigConfig(app=app, dut=dut, theme=theme, seed=seed, placement=placement)
     image, visible = _simulated_photo(config)

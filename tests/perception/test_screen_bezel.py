@@ -15,6 +15,7 @@ from robotest.perception.screen import (
     _desk_between,
     _flank_of,
     _Line,
+    _outline_around,
     _value_float,
     choose_orientation,
     detect_screen,
@@ -378,3 +379,19 @@ def test_a_lit_screens_edge_is_no_panel_edge_line(screen_colour: int) -> None:
     x, y, w, h = SCREEN
     body = corners(x - BEZEL, y - BEZEL, w + 2 * BEZEL, h + 2 * BEZEL)
     assert panel_edge_quad(_value_float(draw_device(screen_colour)), body, None, 48) is None
+
+
+def test_a_screens_body_outline_is_found_around_it_with_one_side_in_shadow() -> None:
+    # the body around a found screen, from the screen itself: the nearest rise to the desk outside
+    # each side; the arm's shadow darkening the desk along one side hides that side's, which is put
+    # as far out as the other three; with two hidden there is no outline
+    image = draw_device(200)
+    x, y, w, h = SCREEN
+    screen, body = corners(x, y, w, h), corners(x - BEZEL, y - BEZEL, w + 2 * BEZEL, h + 2 * BEZEL)
+    outline = _outline_around(_value_float(image), screen, 48)
+    assert outline is not None and np.abs(outline - body).max() < 1.5
+    cv2.rectangle(image, (x + w + BEZEL, 0), (639, 479), BODY, -1)  # the desk right of it in shadow
+    outline = _outline_around(_value_float(image), screen, 48)
+    assert outline is not None and np.abs(outline - body).max() < 1.5
+    cv2.rectangle(image, (0, y + h + BEZEL), (639, 479), BODY, -1)  # and below it
+    assert _outline_around(_value_float(image), screen, 48) is None

@@ -15,6 +15,7 @@ from robotest.perception.widgets import (
     WidgetConfig,
     WidgetExtractor,
     _is_cutout,
+    _long_slant,
     _Raw,
     apply_nesting_rule,
     arm_cover,
@@ -28,6 +29,7 @@ from robotest.perception.widgets import (
     is_icon_glyph,
     join_unread_text,
     merge_text_and_boxes,
+    outlined_boxes,
     split_key_rows,
     split_tab_bar,
 )
@@ -714,6 +716,52 @@ def test_a_faint_outline_on_a_dark_theme_is_found() -> None:
     widgets = WidgetExtractor(TextReader(backend=ScriptedBackend())).extract(screen).widgets
     rows = sorted(round(w.box.y1 * 960) for w in widgets)
     assert any(abs(y - 351) <= 3 for y in rows) and not any(590 < y < 650 for y in rows)
+
+
+def test_a_wide_box_s_outline_broken_into_two_corners_is_no_slant() -> None:
+    # the closed edges of a wide card came apart at two corners: one contour is its left side and
+    # its bottom, an L whose least rectangle lies along the L's diagonal, 13 degrees off level, but
+    # is no smaller than its level box; an arm's 3:1 stripe is a slant
+    card = np.zeros((240, 460), np.uint8)
+    cv2.polylines(card, [np.array([[20, 20], [20, 116], [440, 116]], np.int32)], False, 255, 3)
+    contours, _ = cv2.findContours(card, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
+    (_, _), (a, b), angle = cv2.minAreaRect(contours[0])
+    assert 12 <= abs(angle) % 90 <= 78 and max(a, b) > 3 * min(a, b)  # a slant, by these alone
+    assert not _long_slant(contours[0])
+    stripe = np.zeros((400, 400), np.uint8)
+    cv2.line(stripe, (60, 340), (300, 60), 255, 40)
+    contours, _ = cv2.findContours(stripe, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
+    assert _long_slant(contours[0])
+
+
+def _light_form(field_depth: int) -> np.ndarray:
+    """A light theme's form as a webcam sees it: a filled button, a label, and a text field drawn as
+    a 1-px grey line ``field_depth`` levels under its white fill; blurred, with grain."""
+    screen = np.full((960, 440, 3), 246, np.uint8)
+    cv2.rectangle(screen, (20, 420), (420, 480), (181, 81, 63), -1)  # a button: the strongest edges
+    cv2.putText(screen, "Enter your PIN", (20, 300), cv2.FONT_HERSHEY_SIMPLEX, 0.6, (60, 60, 60), 1)
+    cv2.rectangle(screen, (20, 330), (419, 389), (255, 255, 255), -1)
+    grey = 255 - field_depth
+    cv2.rectangle(screen, (20, 330), (419, 389), (grey, grey, grey), 1)
+    blurred = cv2.GaussianBlur(screen, (0, 0), 2.0).astype(np.float64)
+    grain = np.random.default_rng(3).normal(0.0, 2.0, blurred.shape)
+    return np.asarray(np.clip(blurred + grain, 0, 255), np.uint8)
+
+
+def test_a_light_theme_s_text_field_drawn_as_a_faint_line_is_found() -> None:
+    # the line, blurred to 4 levels under the page, is under Canny's thresholds (the button's
+    # edges set them), and too faint to pass for a widget by its contrast
+    form = _light_form(field_depth=36)
+    field = np.array([20, 330, 420, 390])
+    assert not any((np.abs(b - field) <= 4).all() for b in detect_non_text(form))
+    found = outlined_boxes(_grey(form))
+    assert len(found) == 1 and (np.abs(found[0] - field) <= 2).all()
+    widgets = WidgetExtractor(TextReader(backend=ScriptedBackend())).extract(form).widgets
+    assert any(w.box.iou(ScreenBox(20 / 440, 330 / 960, 420 / 440, 390 / 960)) >= 0.9 for w in widgets)
+
+
+def test_grain_text_and_a_filled_button_are_no_outlined_box() -> None:
+    assert len(outlined_boxes(_grey(_light_form(field_depth=0)))) == 0
 
 
 def test_icon_glyphs_are_not_text() -> None:

@@ -449,6 +449,7 @@ def _insets(outer: Quad, inner: Quad) -> NDArray[np.float64]:
 
 
 _MAX_BEZEL = 0.2  # of a body's size: no bezel, with a housing over it, is wider
+SAME_SCREEN_PX = 10.0  # mean corner distance within which two quads are fits of one screen
 
 
 def _bezel_inside(body: Quad, screen: Quad) -> bool:
@@ -1760,6 +1761,20 @@ def _rising_edges(scan: _SideScan) -> list[_Rise]:
     return found
 
 
+def _outline_around(value_f: NDArray[np.float32], screen: Quad, samples: int) -> Quad | None:
+    """The body's outline around a screen, found from the screen itself: per side, the nearest edge
+    outside it across which the brightness rises from the housing to the desk. The arm's shadow may
+    hide one side's; it is put as far out as the other three are (None if fewer are seen)."""
+    reach = max(10.0, _MAX_BEZEL * math.sqrt(abs(polygon_area(screen))))
+    scans = [_scan_side(value_f, screen[i], screen[(i + 1) % 4], reach, samples, 1.0) for i in range(4)]
+    rises = [_rising_edges(scan) for scan in scans]
+    seen = [r[0].line for r in rises if r]
+    if len(seen) < 3:
+        return None
+    typical = replace(seen[0], offset=float(np.median([line.offset for line in seen])), slope=0.0)
+    return _quad_of_lines(scans, [r[0].line if r else typical for r in rises])
+
+
 def _to_body(value_f: NDArray[np.float32], quad: Quad, image_area: float, config: ScreenConfig) -> Quad:
     """``quad`` extended to the body around it (:func:`extend_to_body`), or as it is."""
     extended = extend_to_body(value_f, quad, config.side_samples)
@@ -1894,11 +1909,25 @@ def detect_screen(
 
     fits = [f for _, cand in scored[: config.fit_candidates] if (f := judged(cand.quad / scale))]
     bodies = [outline / scale for outline in _outline_quads(v_small, config)]
+    # a body's outline traced wrong (a dark desk's darker parts or the arm merged with it) holds the
+    # screen unevenly, but the screen fitted in it may still be right: the outline found around the
+    # screen tells. That fit leaned on a wrong outline, so it may be a few px off: it stands in for a
+    # screen no other way finds, and beside the others for one elsewhere, not for a better fit of one
+    by_own_outline: list[tuple[float, float, Quad]] = []
     for body in bodies:
         fit = judged(body)
-        if fit is not None and _bezel_inside(body, fit[2]):
+        if fit is None or fit[0] <= 0:
+            continue
+        if _bezel_inside(body, fit[2]):
             fits.append(fit)
+        elif (outline := _outline_around(value_f, fit[2], config.side_samples)) is not None and _bezel_inside(
+            outline, fit[2]
+        ):
+            by_own_outline.append(fit)
     fits = [f for f in fits if f[0] > 0]
+    if fits:
+        found = list(fits)
+        fits += [f for f in by_own_outline if all(_quad_distance(f[2], g[2]) > SAME_SCREEN_PX for g in found)]
     if not fits:
         # the arm may have cut a corner off every candidate: the other three corners span the screen;
         # or cut the light off a part of it (a candidate ends at a UI's bar): the body tells the rest
@@ -1929,6 +1958,8 @@ def detect_screen(
             _, score, old_settled = max(settled_looks, key=lambda sl: sl[0])
             fits = [f for r in (old_settled, *_completed(old_settled)) if (f := judged(r)) and f[0] > 0]
             settled = (score, old_settled)
+    if not fits and settled is None:
+        fits = list(by_own_outline)
     fits.sort(key=lambda f: -f[0])
     seed = fits[0][2] if fits else old_settled
     if seed is not None:

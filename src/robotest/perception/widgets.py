@@ -379,10 +379,64 @@ def _is_hairline(grey: NDArray[np.uint8], box: Box) -> bool:
 
 def _long_slant(contour: NDArray[np.integer[Any] | np.floating[Any]]) -> bool:
     """A long, thin, slanting contour. A screen's layout is drawn square to the screen; the arm
-    reaching over it is not, and its outline and stripes are no widgets."""
+    reaching over it is not, and its outline and stripes are no widgets. A level box whose outline
+    broke at two opposite corners has a tilted least rectangle too, but one hardly smaller than its
+    upright bounding box: slanting 12 degrees or more, a band 3:1 has a box 1.6 times its area."""
     (_, _), (a, b), angle = cv2.minAreaRect(contour)
     tilt = abs(angle) % 90
-    return bool(max(a, b) > 3 * max(min(a, b), 1.0) and 12 <= tilt <= 78)
+    _, _, width, height = cv2.boundingRect(contour)
+    return bool(
+        max(a, b) > 3 * max(min(a, b), 1.0) and 12 <= tilt <= 78 and width * height >= SLANT_BOX * a * b
+    )
+
+
+SLANT_BOX = 1.3  # a slanting contour's bounding box over its least rectangle, at least
+
+
+OUTLINE_DEPTH = 3.5  # grey levels a drawn outline lies under its surround, averaged along it
+OUTLINE_SIDE = (0.6, 0.85)  # of each side, the least and the mean share an outlined box's line runs
+
+
+def outlined_boxes(grey: NDArray[np.uint8]) -> Boxes:
+    """Boxes drawn as a thin dark line on a light fill and a light background, as a light theme
+    draws a text field. Canny's thresholds follow the screen's strongest edges (a filled button's),
+    and such a line, a few levels deep once the camera blurred it, is under them. Its depth under
+    what lies either side (a black-hat), averaged along rows and along columns (where the camera's
+    grain averages out and a line does not), opened to straight runs along each axis; a box whose
+    four sides those runs follow along most of their length."""
+    h, w = grey.shape
+    width = max(5, round(0.005 * max(h, w))) * 2 - 1  # wider than a blurred 1-px line
+    hat = cv2.morphologyEx(grey, cv2.MORPH_BLACKHAT, np.ones((width, width), np.uint8)).astype(np.float32)
+    level = (cv2.blur(hat, (15, 1)) >= OUTLINE_DEPTH).astype(np.uint8)
+    upright = (cv2.blur(hat, (1, 9)) >= OUTLINE_DEPTH).astype(np.uint8)
+    min_width, min_height = max(8, w // 8), max(6, h // 60)
+    runs = cv2.bitwise_or(
+        cv2.morphologyEx(level, cv2.MORPH_OPEN, np.ones((1, min_width), np.uint8)),
+        cv2.morphologyEx(upright, cv2.MORPH_OPEN, np.ones((min_height, 1), np.uint8)),
+    )
+    runs = cv2.dilate(runs, np.ones((3, 3), np.uint8))
+    rim = width - 1  # the dark bezel's blur along the screen's edge is such a line all round
+    runs[:rim] = 0
+    runs[-rim:] = 0
+    runs[:, :rim] = 0
+    runs[:, -rim:] = 0
+    contours, _ = cv2.findContours(runs, cv2.RETR_LIST, cv2.CHAIN_APPROX_SIMPLE)
+    found = []
+    for contour in contours:
+        x, y, bw, bh = cv2.boundingRect(contour)
+        if bw < min_width or bh < min_height or bw * bh > 0.3 * w * h or bw >= 0.96 * w:
+            continue
+        patch = runs[y : y + bh, x : x + bw] > 0
+        band = 5  # px inside the box's border a side's line may wander (a rounded corner, the blur)
+        shares = [
+            float(patch[:band].any(axis=0).mean()),
+            float(patch[-band:].any(axis=0).mean()),
+            float(patch[:, :band].any(axis=1).mean()),
+            float(patch[:, -band:].any(axis=1).mean()),
+        ]
+        if min(shares) >= OUTLINE_SIDE[0] and float(np.mean(shares)) >= OUTLINE_SIDE[1]:
+            found.append((x, y, x + bw, y + bh))
+    return np.array(found, np.int64).reshape(-1, 4)
 
 
 # ---------------------------------------------------------------------------------------------- text
@@ -1212,12 +1266,18 @@ class WidgetExtractor:
         base = self._most_similar(image)
         lines, fraction = self._read_text(image, base)
         lines = split_key_rows([t for t in lines if not is_icon_glyph(t.text)], (w, h))
-        boxes = detect_non_text(image, self.config)
-        raws = join_unread_text(merge_text_and_boxes(lines, boxes, (w, h), self.config), (w, h))
         grey = np.asarray(cv2.cvtColor(image, cv2.COLOR_BGR2GRAY), np.uint8)
+        outlined = outlined_boxes(grey)
+        boxes = apply_nesting_rule(
+            np.vstack([detect_non_text(image, self.config), outlined]), self.config.nest_threshold
+        )
+        raws = join_unread_text(merge_text_and_boxes(lines, boxes, (w, h), self.config), (w, h))
         contrast = self.config.min_contrast
+        drawn = {tuple(int(v) for v in box) for box in outlined}  # faint by design, not noise
         raws = [
-            r for r in raws if r.text or not (_is_hairline(grey, r.box) or _is_faint(grey, r.box, contrast))
+            r
+            for r in raws
+            if r.text or r.box in drawn or not (_is_hairline(grey, r.box) or _is_faint(grey, r.box, contrast))
         ]
         keyboard = _keyboard_present(lines, (w, h))
         # a label is a word or more (a lone character may be an icon read as one)
