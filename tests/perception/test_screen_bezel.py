@@ -395,3 +395,32 @@ def test_a_screens_body_outline_is_found_around_it_with_one_side_in_shadow() -> 
     assert outline is not None and np.abs(outline - body).max() < 1.5
     cv2.rectangle(image, (0, y + h + BEZEL), (639, 479), BODY, -1)  # and below it
     assert _outline_around(_value_float(image), screen, 48) is None
+
+
+def draw_dark_hmi_with_a_dim_status_bar(
+    status: int, blur: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """A landscape HMI in a wide bezel (28 px) showing a dark UI: along its top a status bar 5 px
+    high only ``status`` levels over the bezel, then the app bar and the page, much lighter. Returns
+    the photo, the screen and the body."""
+    x, y, w, h, bezel = 150, 90, 360, 240, 28
+    image = np.full((480, 640, 3), DESK, np.uint8)
+    cv2.rectangle(image, (x - bezel, y - bezel), (x + w + bezel - 1, y + h + bezel - 1), BODY, -1)
+    cv2.rectangle(image, (x, y), (x + w - 1, y + h - 1), (57, 57, 57), -1)
+    cv2.rectangle(image, (x, y), (x + w - 1, y + 4), (BODY[0] + status,) * 3, -1)
+    for row in range(y + 30, y + h - 30, 24):
+        for col in range(x + 12, x + w - 60, 46):
+            cv2.rectangle(image, (col, row), (col + 34, row + 6), (150, 150, 150), -1)
+    noisy = image.astype(np.float32) + np.random.default_rng(0).normal(0, 2.0, image.shape)
+    photo = np.asarray(cv2.GaussianBlur(np.clip(noisy, 0, 255), (0, 0), blur), dtype=np.uint8)
+    return photo, corners(x, y, w, h), corners(x - bezel, y - bezel, w + 2 * bezel, h + 2 * bezel)
+
+
+@pytest.mark.parametrize(("status", "blur"), [(7, 0.8), (7, 1.5), (10, 1.5)])
+def test_a_dark_uis_dim_status_bar_is_screen_not_bezel(status: int, blur: float) -> None:
+    # the status bar's own edge against the bezel is faint, the app bar's below it clear: a band
+    # from there to the outline holds the status bar, brighter than the bezel beyond it, so the
+    # screen's edge lies the bezel's width (the other sides') inside the outline, not the strip in
+    image, screen, body = draw_dark_hmi_with_a_dim_status_bar(status, blur)
+    fitted = fit_screen_in_body(_value_float(image), body, 48)
+    assert fitted is not None and np.abs(fitted[0] - screen).max() < 1.0

@@ -1083,6 +1083,32 @@ def _bezels(scan: _SideScan, screen_bright: float) -> list[_Bezel]:
     return closed or out
 
 
+LIT_STRIP = 4.0  # grey levels a strip of lit screen (a dark UI's status bar) lies over the bezel
+
+
+def _holds_lit_strip(scan: _SideScan, bezel: _Bezel) -> bool:
+    """Whether the band taken for ``bezel`` begins with lit screen: from its screen edge a band at
+    least 3 px wide, a falling edge, then to the outline a band ``LIT_STRIP`` levels darker or more.
+    A dark UI's status bar is a few levels over the bezel, its edge there faint; the edge taken for
+    the screen's (the app bar's, faint too beside the body's outline) lies that strip further in. A
+    lit screen's edge, as clear as the side's clearest, is the screen's (what follows is its glow)."""
+    inner = bezel.screen
+    if bezel.gap is None or inner.strength >= 0.8 * max(line.strength for line in scan.lines):
+        return False
+    start = inner.offset + inner.slope * scan.u
+    end = start + bezel.gap
+    for line in scan.lines:
+        if line.polarity > 0:
+            continue
+        at = line.offset + line.slope * scan.u
+        if float(np.median(at - start)) < 3.0 or float(np.median(end - at)) < 3.0:
+            continue
+        strip, rest = _band_stats(scan, inner, at), _band_stats(scan, line, end)
+        if strip is not None and rest is not None and strip.level >= rest.level + LIT_STRIP:
+            return True
+    return False
+
+
 def _line_points(scan: _SideScan, line: _Line) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Two points on ``line`` in image px."""
     pts = []
@@ -1167,15 +1193,18 @@ def fit_screen_in_body(
             # a device's bezels along its long sides are its narrowest (a housing or a chin widens a
             # short side's): a long side's band wider than a width two other sides agree on ends at
             # a dark UI's own boundary, and the side lies that width inside its outline (a bezel
-            # seen, as wide as elsewhere)
+            # seen, as wide as elsewhere); so does any side's band that begins with lit screen (a
+            # dark UI's status bar, dimmer than the UI but brighter than the bezel)
             narrow = _narrowest_agreed(
                 [o.gap for o in chosen if o is not None and o is not c and o.gap is not None]
             )
             if (
-                lengths[i] > lengths[(i + 1) % 4]
-                and c.gap is not None
+                c.gap is not None
                 and narrow is not None
-                and c.gap > 1.3 * narrow
+                and (
+                    (lengths[i] > lengths[(i + 1) % 4] and c.gap > 1.3 * narrow)
+                    or (c.gap > narrow + 3.0 and _holds_lit_strip(scans[i], c))
+                )
                 and (moved := _outline(scans[i], narrow, bezel_level)) is not None
             ):
                 lines.append(moved)
