@@ -1,10 +1,10 @@
 """Widget extraction from a rectified screen, as in the paper: text widgets by two-granularity OCR,
 non-text widgets by Canny + morphological closing + bounding rectangles of contours with the nesting
-rule (0.85) and removal of overly large candidates; the two are merged by position (the pieces of
-a line the OCR could not read joined), what is no widget is dropped (a front camera's hole, a
-divider, a speck, a smudge of noise), each widget's kind is guessed from its appearance, a settings
-row, a slider with its label, a tab and a list's row become one widget each, and ids stay stable
-across frames of the same screen.
+rule (0.85) and removal of overly large candidates, plus the faint outlines of a light theme's text
+fields that Canny misses; the two are merged by position (the pieces of a line the OCR could not
+read joined), what is no widget is dropped (a front camera's hole, a divider, a speck, a smudge of
+noise), each widget's kind is guessed from its appearance, a settings row, a slider with its label,
+a tab and a list's row become one widget each, and ids stay stable across frames of the same screen.
 """
 
 from __future__ import annotations
@@ -377,6 +377,9 @@ def _is_hairline(grey: NDArray[np.uint8], box: Box) -> bool:
     return float(np.percentile(along, 95) - np.percentile(along, 5)) < 0.4 * contrast
 
 
+SLANT_BOX = 1.3  # a slanting contour's bounding box over its least rectangle, at least
+
+
 def _long_slant(contour: NDArray[np.integer[Any] | np.floating[Any]]) -> bool:
     """A long, thin, slanting contour. A screen's layout is drawn square to the screen; the arm
     reaching over it is not, and its outline and stripes are no widgets. A level box whose outline
@@ -390,11 +393,8 @@ def _long_slant(contour: NDArray[np.integer[Any] | np.floating[Any]]) -> bool:
     )
 
 
-SLANT_BOX = 1.3  # a slanting contour's bounding box over its least rectangle, at least
-
-
 OUTLINE_DEPTH = 3.5  # grey levels a drawn outline lies under its surround, averaged along it
-OUTLINE_SIDE = (0.6, 0.85)  # of each side, the least and the mean share an outlined box's line runs
+OUTLINE_SIDE = (0.6, 0.85)  # share of each side the runs cover: on every side, and on average
 
 
 def outlined_boxes(grey: NDArray[np.uint8]) -> Boxes:
@@ -425,7 +425,7 @@ def outlined_boxes(grey: NDArray[np.uint8]) -> Boxes:
     for contour in contours:
         x, y, bw, bh = cv2.boundingRect(contour)
         if bw < min_width or bh < min_height or bw * bh > 0.3 * w * h or bw >= 0.96 * w:
-            continue
+            continue  # too small, or a panel or a bar across the screen (containers, not fields)
         patch = runs[y : y + bh, x : x + bw] > 0
         band = 5  # px inside the box's border a side's line may wander (a rounded corner, the blur)
         shares = [
