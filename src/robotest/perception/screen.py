@@ -1021,6 +1021,9 @@ def _beyond_level(scan: _SideScan, outline: _Line, near: float = 2.0, far: float
     return float(np.median(values)) if values.size >= len(scan.u) else None
 
 
+CLEAR_EDGE = 0.8  # of the side's strongest edge: as strong, a lit screen's clear edge
+
+
 def _bezels(scan: _SideScan, screen_bright: float) -> list[_Bezel]:
     """Hypotheses for this side: an edge (the screen's), then a uniform dark band (the bezel) as wide
     as it stays uniform (weak edges inside it are noise), ending at the body's outline or at the end
@@ -1040,7 +1043,7 @@ def _bezels(scan: _SideScan, screen_bright: float) -> list[_Bezel]:
         # a real boundary (a thin bezel's outline, then the body's side) may end there too (from a
         # dark UI's faint edges more hypotheses only make more wrong combinations)
         boundaries: list[_BandEnd] = []
-        clear_edge = inner.strength >= 0.8 * strongest
+        clear_edge = inner.strength >= CLEAR_EDGE * strongest
         for outer in [*lines[j + 1 :], None]:
             outer_offsets = outer.offset + outer.slope * scan.u if outer is not None else end
             gap = float(np.median(outer_offsets - inner.offset - inner.slope * scan.u))
@@ -1091,9 +1094,9 @@ def _holds_lit_strip(scan: _SideScan, bezel: _Bezel) -> bool:
     least 3 px wide, a falling edge, then to the outline a band ``LIT_STRIP`` levels darker or more.
     A dark UI's status bar is a few levels over the bezel, its edge there faint; the edge taken for
     the screen's (the app bar's, faint too beside the body's outline) lies that strip further in. A
-    lit screen's edge, as clear as the side's clearest, is the screen's (what follows is its glow)."""
+    lit screen's clear edge (``CLEAR_EDGE``) is the screen's (what follows is its glow)."""
     inner = bezel.screen
-    if bezel.gap is None or inner.strength >= 0.8 * max(line.strength for line in scan.lines):
+    if bezel.gap is None or inner.strength >= CLEAR_EDGE * max(line.strength for line in scan.lines):
         return False
     start = inner.offset + inner.slope * scan.u
     end = start + bezel.gap
