@@ -1454,9 +1454,14 @@ def _bezel_quality(bezel: _Bezel, bright: float) -> float:
     )
 
 
+# a side's best hypotheses by their own quality that are combined: a dark UI's faint edge, the true one,
+# may rank fourth under its UI's strong inner lines, and only the other sides' agreeing widths lift it
+HYPOTHESES_PER_SIDE = 4
+
+
 def _combinations(options: list[list[_Bezel]], bright: float) -> list[list[_Bezel | None]]:
     per_side: list[list[_Bezel | None]] = [
-        [*sorted(o, key=lambda b: -_bezel_quality(b, bright))[:3], None] for o in options
+        [*sorted(o, key=lambda b: -_bezel_quality(b, bright))[:HYPOTHESES_PER_SIDE], None] for o in options
     ]
     combos: list[list[_Bezel | None]] = [[]]
     for side in per_side:
