@@ -26,9 +26,10 @@ def emulate_command(
     emulator = open_emulator(firmware, time_scale=time_scale)
     # started in the background by a script, SIGINT arrives ignored: stopping on it is this command's contract
     signal.signal(signal.SIGINT, signal.default_int_handler)
-    emulator.start()
-    typer.echo(emulator.port)
     try:
+        # Ctrl-C may come as soon as the port is printed, before this thread runs on (a loaded machine)
+        emulator.start()
+        typer.echo(emulator.port)
         threading.Event().wait()  # a lock wait that a signal interrupts (POSIX, Python >= 3.2)
     except KeyboardInterrupt:
         typer.echo("stopped", err=True)
