@@ -195,9 +195,9 @@ def test_detects_simulated_screens_that_once_failed(app: str, dut: str, theme: T
     # the screen's on every side (21 px), where only the panel's unlit border shows the edge. Seed 1
     # #162, #194: dark phones on a dark slate desk, the desk's darker parts traced as part of the body,
     # so the screen fitted in it, right, did not lie evenly inside it and a UI's part or a quad out on
-    # the desk was taken (248, 19 px). Seed 0 #198: a dark UI's faint edge, the true one, ranked fourth
-    # among its side's hypotheses under the UI's inner lines and was not combined (3.6 px). Each within
-    # the bench's 3 px p95
+    # the desk was taken (248, 19 px). Seed 0 #198: a dark UI's edge, the true one (7.6 levels/px), ranked
+    # fourth among its side's hypotheses under the UI's own lines (10.7-12.3) and was not combined
+    # (3.6 px). Each within the bench's 3 px p95
     placement = PlacementOptions(mode="free", camera_tilt_deg=(0.0, 12.0))
     config = SimRigConfig(app=app, dut=dut, theme=theme, seed=seed, placement=placement)
     image, visible = _simulated_photo(config)

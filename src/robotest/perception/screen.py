@@ -1454,8 +1454,8 @@ def _bezel_quality(bezel: _Bezel, bright: float) -> float:
     )
 
 
-# a side's best hypotheses by their own quality that are combined: a dark UI's faint edge, the true one,
-# may rank fourth under its UI's strong inner lines, and only the other sides' agreeing widths lift it
+# a side's best hypotheses by their own quality that are combined: a dark UI's edge, the true one, may
+# rank fourth under the UI's own stronger lines, and only the other sides' agreeing widths lift it
 HYPOTHESES_PER_SIDE = 4
 
 
