@@ -8,11 +8,13 @@ import sys
 from pathlib import Path
 
 import pytest
+import typer
 
 from robotest.arm.drivers.registry import driver_names, open_arm, register_driver, unregister_driver
 from robotest.arm.drivers.sim import GantryArm, SimArm
 from robotest.arm.drivers.uarm import UArmDriver
 from robotest.arm.emulators.registry import open_emulator
+from robotest.cli import arm as arm_cli
 from robotest.clock import SimClock
 from robotest.errors import ConfigError
 from robotest.geometry import DeskPoint
@@ -61,7 +63,8 @@ def test_cli_emulate_prints_the_port_and_stops_on_ctrl_c() -> None:
         assert process.stdout is not None
         port = process.stdout.readline().strip()
         assert port.startswith("/dev/pts/") and Path(port).exists()
-        with open_arm("dobot", port=port, reply_timeout_s=1.0) as arm:
+        # the emulator is another process: on a loaded machine its reply may take more than a second
+        with open_arm("dobot", port=port, reply_timeout_s=5.0) as arm:
             assert arm.position().x == pytest.approx(180.0)
         process.send_signal(signal.SIGINT)
         assert process.wait(timeout=10) == 0
@@ -69,6 +72,26 @@ def test_cli_emulate_prints_the_port_and_stops_on_ctrl_c() -> None:
         if process.poll() is None:
             process.kill()
             process.wait()
+
+
+def test_cli_emulate_stops_on_a_ctrl_c_that_comes_as_the_port_is_printed(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    # on a loaded machine a script may read the port and send SIGINT before the command waits
+    printed: list[tuple[str, bool]] = []
+
+    def echo(message: str, err: bool = False) -> None:
+        printed.append((message, err))
+        if message.startswith("/dev/pts/"):
+            raise KeyboardInterrupt  # the signal, delivered right after the port is out
+
+    monkeypatch.setattr(typer, "echo", echo)
+    monkeypatch.setattr(signal, "signal", lambda *args: None)  # pytest keeps its own handler
+    try:
+        arm_cli.emulate_command("dobot", time_scale=0.1)
+    except KeyboardInterrupt:
+        pytest.fail("the Ctrl-C escaped the command (typer exits 130 on it)")
+    assert printed[-1] == ("stopped", True)
 
 
 def test_cli_emulate_refuses_an_unknown_firmware() -> None:
