@@ -1087,14 +1087,16 @@ def _bezels(scan: _SideScan, screen_bright: float) -> list[_Bezel]:
 
 
 LIT_STRIP = 4.0  # grey levels a strip of lit screen (a dark UI's status bar) lies over the bezel
+LIT_STRIP_PX = 3.0  # the narrowest such strip, and the narrowest band of bezel beyond it
 
 
 def _holds_lit_strip(scan: _SideScan, bezel: _Bezel) -> bool:
     """Whether the band taken for ``bezel`` begins with lit screen: from its screen edge a band at
-    least 3 px wide, a falling edge, then to the outline a band ``LIT_STRIP`` levels darker or more.
-    A dark UI's status bar is a few levels over the bezel, its edge there faint; the edge taken for
-    the screen's (the app bar's, faint too beside the body's outline) lies that strip further in. A
-    lit screen's clear edge (``CLEAR_EDGE``) is the screen's (what follows is its glow)."""
+    least ``LIT_STRIP_PX`` wide, a falling edge, then to the outline a band ``LIT_STRIP`` levels
+    darker or more. A dark UI's status bar is a few levels over the bezel, its edge there faint; the
+    edge taken for the screen's (the app bar's, faint too beside the body's outline) lies that strip
+    further in. A lit screen's clear edge (``CLEAR_EDGE``) is the screen's (what follows is its
+    glow)."""
     inner = bezel.screen
     if bezel.gap is None or inner.strength >= CLEAR_EDGE * max(line.strength for line in scan.lines):
         return False
@@ -1104,7 +1106,7 @@ def _holds_lit_strip(scan: _SideScan, bezel: _Bezel) -> bool:
         if line.polarity > 0:
             continue
         at = line.offset + line.slope * scan.u
-        if float(np.median(at - start)) < 3.0 or float(np.median(end - at)) < 3.0:
+        if float(np.median(at - start)) < LIT_STRIP_PX or float(np.median(end - at)) < LIT_STRIP_PX:
             continue
         strip, rest = _band_stats(scan, inner, at), _band_stats(scan, line, end)
         if strip is not None and rest is not None and strip.level >= rest.level + LIT_STRIP:
@@ -1206,7 +1208,7 @@ def fit_screen_in_body(
                 and narrow is not None
                 and (
                     (lengths[i] > lengths[(i + 1) % 4] and c.gap > 1.3 * narrow)
-                    or (c.gap > narrow + 3.0 and _holds_lit_strip(scans[i], c))
+                    or (c.gap > narrow + LIT_STRIP_PX and _holds_lit_strip(scans[i], c))
                 )
                 and (moved := _outline(scans[i], narrow, bezel_level)) is not None
             ):
