@@ -218,6 +218,20 @@ def test_a_camera_cutout_marks_the_top_whatever_the_layout_says() -> None:
     assert np.abs(oriented[0] - [80, 80]).max() < 1.0
 
 
+def test_a_camera_cutout_tells_the_axis_of_a_screen_with_no_text_lines() -> None:
+    # a dark phone screen with no text (a lock screen), the arm's stripe down it: its rows are seldom
+    # blank, so the layout cue would call it landscape; the punch hole at its top edge says portrait
+    panel = np.full((480, 240, 3), (60, 35, 30), np.uint8)
+    cv2.circle(panel, (120, 14), 7, (0, 0, 0), -1)
+    cv2.line(panel, (70, 70), (150, 440), (150, 150, 150), 28)
+    image = np.full((640, 640, 3), DESK, np.uint8)
+    image[80:560, 200:440] = panel
+    quad = corners(200, 80, 240, 480)
+    for up_scorer in (None, lambda _: 0.5):
+        oriented = choose_orientation(image, np.roll(quad, 1, axis=0), ScreenConfig(), up_scorer=up_scorer)
+        assert np.abs(oriented[0] - [200, 80]).max() < 1.0
+
+
 def draw_dark_device_with_a_faint_screen_edge() -> np.ndarray:
     """A dark UI (dim text on near-black) whose edge fades softly into the black bezel: the fall
     from screen to bezel is ~1.6 grey levels per px, below what a lit screen's edge shows."""

@@ -1601,38 +1601,33 @@ def choose_orientation(
         lengths = side_lengths(q)
         return bool(lengths[0] + lengths[2] < lengths[1] + lengths[3])
 
-    if config.orientation != "auto":
-        want_portrait = config.orientation == "portrait"
-        options = [q for q in options if is_portrait(q) == want_portrait]
-    else:
-        # text runs along rows: the axis whose rows hold text lines, else the blank-row layout cue
-        masses, layouts = [], []
-        for q in options[:2]:
-            size = rectified_size_for(q, ScreenConfig(rectified_long_side=480))
-            rect = warp(image, homography_for(q, size), size)
-            masses.append(text_line_mass(rect))
-            layouts.append(text_axis_score(rect))
-        if max(masses) > 0 and max(masses) >= 1.3 * min(masses):
-            best_axis = options[int(np.argmax(masses))]
-        else:
-            best_axis = options[int(np.argmax(layouts))]
-        keep_portrait = is_portrait(best_axis)
-        options = [q for q in options if is_portrait(q) == keep_portrait]
-
     rects = []
     for q in options:
         size = rectified_size_for(q, ScreenConfig(rectified_long_side=480))
         rects.append(warp(image, homography_for(q, size), size))
-    cutouts = [float(camera_cutout_at_top(r)) for r in rects]
+    cutouts = [camera_cutout_at_top(r) for r in rects]
+    if config.orientation != "auto":
+        want_portrait = config.orientation == "portrait"
+        axis = 0 if is_portrait(options[0]) == want_portrait else 1
+    else:
+        # text runs along rows: the axis whose rows hold text lines, else the camera's cutout at one
+        # of the four edges (a phone's UI with little text: a lock screen, the arm over it), else the
+        # blank-row layout cue
+        masses = [text_line_mass(r) for r in rects[:2]]
+        cutout_axes = {k % 2 for k in range(4) if cutouts[k]}
+        if max(masses) > 0 and max(masses) >= 1.3 * min(masses):
+            axis = int(np.argmax(masses))
+        elif len(cutout_axes) == 1:
+            axis = cutout_axes.pop()
+        else:
+            axis = int(np.argmax([text_axis_score(r) for r in rects[:2]]))
+    kept = (axis, axis + 2)
     if up_scorer is None:  # the layout's alignment (-1..1) decides, unless the cutout marks the top
-        return options[
-            int(np.argmax([alignment_score(r) + 2.0 * c for r, c in zip(rects, cutouts, strict=True)]))
-        ]
+        return options[max(kept, key=lambda k: alignment_score(rects[k]) + 2.0 * cutouts[k])]
     # the reading of its text lines decides, unless the camera's cutout marks the top (as surely as a
     # reading all one way); where the UI's weight lies tips a reading the scorer is unsure of (small
     # text, the arm over it): the two ways up differ by twice a rect's heaviness
-    votes = [up_scorer(r) + 0.25 * top_heaviness(r) + c for r, c in zip(rects, cutouts, strict=True)]
-    return options[int(np.argmax(votes))]
+    return options[max(kept, key=lambda k: up_scorer(rects[k]) + 0.25 * top_heaviness(rects[k]) + cutouts[k])]
 
 
 def warp(image: BgrImage, homography: NDArray[np.float64], size: tuple[int, int]) -> BgrImage:
