@@ -1131,6 +1131,12 @@ def _quad_of_lines(scans: list[_SideScan], lines: list[_Line]) -> Quad | None:
     return _intersect_fits(fits)
 
 
+# grey levels between the brightest and the darkest side's bezel that cost a combination one unit of a
+# side's quality: one material, a bezel differs from side to side only by glare; the desk beyond a dark
+# body's outline, taken for the bezel, is far brighter
+BEZEL_LEVEL_RANGE = 15.0
+
+
 def fit_screen_in_body(
     value_f: NDArray[np.float32], rough: Quad, samples: int, step: float = 0.5
 ) -> tuple[Quad, float] | None:
@@ -1178,7 +1184,7 @@ def fit_screen_in_body(
         value = (
             sum(_bezel_quality(c, bright) for c in seen_here)
             - 6.0 * spread
-            - (max(side_levels) - min(side_levels)) / 30.0
+            - (max(side_levels) - min(side_levels)) / BEZEL_LEVEL_RANGE
         )
         if best is None or value > best[0]:
             best = (value, combo)
