@@ -175,6 +175,15 @@ def test_a_landscape_screen_keeps_its_text_horizontal() -> None:
     assert abs(top[1]) > abs(top[0])
 
 
+def test_a_configured_orientation_overrides_the_text_lines() -> None:
+    image = draw_device(200)  # portrait, its text along the rows
+    x, y, w, h = SCREEN
+    for orientation, top_is_long in (("portrait", False), ("landscape", True)):
+        oriented = choose_orientation(image, corners(x, y, w, h), ScreenConfig(orientation=orientation))
+        top, left = np.linalg.norm(oriented[1] - oriented[0]), np.linalg.norm(oriented[3] - oriented[0])
+        assert bool(top > left) == top_is_long
+
+
 def draw_sparse_panel() -> np.ndarray:
     """An HMI-like page filled from the top: an app bar and three rows, blank below. The rows' labels
     end at a common right margin (values, or a right-to-left UI), which the left-margin cue
