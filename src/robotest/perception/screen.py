@@ -1133,8 +1133,9 @@ def _quad_of_lines(scans: list[_SideScan], lines: list[_Line]) -> Quad | None:
 
 # grey levels between the brightest and the darkest side's bezel that cost a combination one unit of a
 # side's quality: one material, a bezel differs from side to side only by glare; the desk beyond a dark
-# body's outline, taken for the bezel, is far brighter
-BEZEL_LEVEL_RANGE = 15.0
+# body's outline, taken for the bezel, is far brighter. Dearer (15) and a side left unseen beats the
+# arm's band beside a phone, whose quad grown to the arm's far edge then wins
+BEZEL_LEVEL_RANGE = 20.0
 
 
 def fit_screen_in_body(
