@@ -408,6 +408,20 @@ def test_a_text_box_is_shrunk_to_its_ink() -> None:
     assert np.abs(found - glyphs).max() <= 1
 
 
+def test_a_status_text_s_box_is_shrunk_to_its_ink_above_a_blurred_bar_edge() -> None:
+    # bench seed 0 #97, #124, #132, #137: the app bar's edge is blurred over rows that are each
+    # mostly ink at the glyphs' threshold, and the box kept them (IoU with the truth under 0.5)
+    bar = np.full((100, 300, 3), 210, np.uint8)
+    cv2.putText(bar, "87%", (252, 21), cv2.FONT_HERSHEY_SIMPLEX, 0.45, (120, 120, 120), 1)
+    glyphs_alone = np.asarray(cv2.GaussianBlur(bar, (0, 0), 1.5), np.uint8)
+    rows, cols = np.nonzero(np.abs(glyphs_alone[..., 0].astype(int) - 210) > 30)
+    bar[28:] = 90
+    bar = np.asarray(cv2.GaussianBlur(bar, (0, 0), 1.5), np.uint8)
+    found = np.array(ink_box(bar, (245, 0, 295, 34)))
+    glyphs = np.array([cols.min(), rows.min(), cols.max() + 1, rows.max() + 1])
+    assert np.abs(found - glyphs).max() <= 1
+
+
 def test_what_the_top_or_bottom_edge_cuts_is_no_widget_but_what_a_side_does_is() -> None:
     screen = np.full((960, 440, 3), 235, np.uint8)
     screen[:22, :22] = 0  # a rounded corner's black

@@ -471,6 +471,11 @@ def ink_box(screen: BgrImage, box: Box) -> Box:
         glyphs = int(np.percentile(apart[~bar_rows][:, ~bar_cols], 99))
         if 40 <= glyphs < 0.8 * strongest:
             ink = (apart > glyphs // 2) & ~bar_rows[:, None] & ~bar_cols[None, :]
+            # a blurred bar's edge ramps to it over a few rows, each mostly ink at the glyphs'
+            # threshold: those rows are the bar's, not glyphs
+            kept_rows, kept_cols = np.flatnonzero(~bar_rows), np.flatnonzero(~bar_cols)
+            inside = np.s_[kept_rows[0] : kept_rows[-1] + 1, kept_cols[0] : kept_cols[-1] + 1]
+            ink[inside] = _without_edge_bands(ink[inside])
     rows, cols = np.nonzero(ink)
     if len(rows) == 0:
         return box
