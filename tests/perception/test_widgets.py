@@ -30,6 +30,7 @@ from robotest.perception.widgets import (
     join_unread_text,
     merge_text_and_boxes,
     outlined_boxes,
+    slider_track,
     split_key_rows,
     split_tab_bar,
 )
@@ -546,6 +547,43 @@ def test_a_slider_and_the_label_above_its_start_are_one_widget() -> None:
     out = attach_labels([slider, label, title, other, caption], 540 / 1170)
     assert (WidgetKind.SLIDER, ScreenBox(0.05, 0.275, 0.95, 0.315), "Volume 50", 0.95) in out
     assert title in out and other in out and caption in out and len(out) == 4
+
+
+def test_a_slider_takes_an_unread_label_above_its_start_but_an_unread_line_takes_none() -> None:
+    # 960 x 574 px (an HMI under the arm, bench seed 0 #196): "Volume 50", unread, boxed as a line
+    # 64 x 12 px above the start of a track 850 px long
+    w, h = 960, 574
+    line = (WidgetKind.BUTTON, ScreenBox(44 / w, 371 / h, 108 / w, 383 / h), "", 1.0)
+    track = (WidgetKind.SLIDER, ScreenBox(55 / w, 387 / h, 905 / w, 401 / h), "", 1.0)
+    assert attach_labels([line, track], w / h) == [
+        (WidgetKind.SLIDER, ScreenBox(44 / w, 371 / h, 905 / w, 401 / h), "", 1.0)
+    ]
+    # an unread line taken for a slider (a caption 8 times as wide as tall) is no slider to label
+    caption = (WidgetKind.SLIDER, ScreenBox(55 / w, 387 / h, 151 / w, 399 / h), "", 1.0)
+    assert attach_labels([line, caption], w / h) == [line, caption]
+
+
+def test_a_slider_s_box_runs_along_its_faint_unfilled_track_to_its_end() -> None:
+    # 441 x 960 px (a light phone, bench seed 0 #164): the filled part and the knob are clear, the
+    # unfilled track 15 levels under the page, which the edge detector loses
+    screen = np.full((960, 441, 3), 250, np.uint8)
+    cv2.line(screen, (25, 660), (415, 660), (235, 235, 235), 6)
+    cv2.line(screen, (25, 660), (195, 660), (200, 90, 60), 6)
+    cv2.circle(screen, (195, 660), 10, (200, 90, 60), -1)
+    cv2.rectangle(screen, (25, 700), (415, 770), (200, 90, 60), -1)  # a button below: not the track's
+    blurred = cv2.GaussianBlur(screen, (0, 0), 1.5)
+    grey = np.asarray(cv2.cvtColor(blurred, cv2.COLOR_BGR2GRAY), np.uint8)
+    grey = np.asarray(np.clip(grey + np.random.default_rng(0).normal(0, 2.5, grey.shape), 0, 255), np.uint8)
+    x0, x1 = slider_track(grey, (20, 648, 208, 673))
+    assert abs(x0 - 22) <= 3 and abs(x1 - 418) <= 3
+    photo = np.repeat(grey[:, :, None], 3, axis=2)
+    widgets = WidgetExtractor(TextReader(backend=ScriptedBackend())).extract(photo).widgets
+    sliders = [wd.box for wd in widgets if wd.kind is WidgetKind.SLIDER]
+    assert len(sliders) == 1 and sliders[0].x1 * 441 >= 410
+    # a track that stops short ends where its line does
+    plain = grey.copy()
+    plain[640:680, 240:441] = 250
+    assert abs(slider_track(plain, (20, 648, 208, 673))[1] - 240) <= 3
 
 
 def test_a_checkbox_at_its_row_s_end_is_a_toggle() -> None:

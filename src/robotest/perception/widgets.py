@@ -847,13 +847,41 @@ def _keyboard_present(lines: list[TextLine], size: tuple[int, int]) -> bool:
     return len(singles) >= 10
 
 
+TRACK_CONTRAST = 8.0  # grey levels a slider's unfilled track lies off the row around it, at least
+TRACK_GAP = 0.02  # of the screen's width: breaks in a track this short (noise, the knob's rim) are bridged
+
+
+def slider_track(grey: NDArray[np.uint8], box: Box) -> tuple[int, int]:
+    """The x-extent of the slider whose filled part and knob are ``box``: its track goes on past them,
+    unfilled, as a line a few levels off the background that the edge detector loses, to where the
+    slider ends (where a tap or a slide must reach). A column is track where the box's 3 middle rows
+    differ by ``TRACK_CONTRAST`` from the median of the box's rows."""
+    x0, y0, x1, y1 = box
+    width = grey.shape[1]
+    middle = (y0 + y1) // 2
+    rows = grey[y0:y1].astype(np.float64)
+    track = grey[max(0, middle - 1) : middle + 2].astype(np.float64).mean(axis=0)
+    on = np.abs(track - np.median(rows, axis=0)) >= TRACK_CONTRAST
+    bridged = max(2, round(TRACK_GAP * width))
+
+    def end_of_track(start: int, step: int) -> int:
+        last = x = start
+        while BEZEL_PX <= x + step < width - BEZEL_PX and abs(x + step - last) <= bridged:
+            x += step
+            if on[x]:
+                last = x
+        return last
+
+    return end_of_track(x0, -1), end_of_track(x1 - 1, 1) + 1
+
+
 def attach_labels(
     found: list[tuple[WidgetKind, ScreenBox, str, float]], screen_aspect: float
 ) -> list[tuple[WidgetKind, ScreenBox, str, float]]:
     """A switch or checkbox and the text on its row, left of it, are one widget (a settings row):
     tapping the row toggles it, and the label says what it toggles; the label may be unread (boxed
-    by the edge detector as a line). So are a slider and the text just above its start.
-    ``screen_aspect``: the screen's width / height in px."""
+    by the edge detector as a line). So are a slider and the text (read or not) just above its
+    start. ``screen_aspect``: the screen's width / height in px."""
     texts = [i for i, f in enumerate(found) if f[0] is WidgetKind.TEXT]
     lines = {
         i
@@ -869,10 +897,16 @@ def attach_labels(
             # end of a settings row with nothing between: squat blobs taken for switches are as
             # often unread captions (a tab bar's), each on the row of the next
             square = 0.8 <= box.width * screen_aspect / max(box.height, 1e-9) <= 1.25
-            for i in texts + sorted(lines) if kind is WidgetKind.SWITCH else texts:
+            # a slider's unread label is a line above its track's start (unless it is such a line)
+            track = kind is WidgetKind.SLIDER and not _unread_line(box, screen_aspect)
+            for i in texts + sorted(lines) if kind is WidgetKind.SWITCH or track else texts:
                 label = found[i][1]
                 centred = abs(label.center.y - box.center.y) <= 0.25 * box.height
-                if i in lines and not (centred and (square or _row_ends(found, label, box))):
+                if (
+                    i in lines
+                    and kind is WidgetKind.SWITCH
+                    and not (centred and (square or _row_ends(found, label, box)))
+                ):
                     continue
                 gap = _label_gap(kind, box, label)
                 if i not in used and gap is not None and gap < best_gap:
@@ -1295,6 +1329,9 @@ class WidgetExtractor:
             x0, y0, x1, y1 = raw.box if raw.has_frame or not raw.text else ink_box(image, raw.box)
             box = _fraction((x0, y0, x1, y1), (w, h))
             kind = guess_kind(image, raw, keyboard, labels, unread_labels)
+            if kind is WidgetKind.SLIDER:
+                x0, x1 = slider_track(grey, (x0, y0, x1, y1))
+                box = _fraction((x0, y0, x1, y1), (w, h))
             found.append((kind, box, raw.text, raw.confidence))
         found = group_list_rows(attach_captions(attach_labels(found, w / h), w / h), w / h)
         found = split_tab_bar(found, grey)
