@@ -178,6 +178,7 @@ def _simulated_photo(config: SimRigConfig) -> tuple[np.ndarray, np.ndarray]:
         ("diet", "phone-punch-hole", "dark", 18),
         ("settings", "hmi-7in-framed", "dark", 100030),
         ("diet", "phone-punch-hole", "dark", 100098),
+        ("diet", "phone-regular", "dark", 114),
     ],
 )
 def test_detects_simulated_screens_that_once_failed(app: str, dut: str, theme: Theme, seed: int) -> None:
@@ -202,8 +203,9 @@ def test_detects_simulated_screens_that_once_failed(app: str, dut: str, theme: T
     # fourth among its side's hypotheses under the UI's own lines (10.7-12.3) and was not combined
     # (3.6 px). Seed 0 #18: on one side of a dark UI, the desk beyond the body's outline taken for the
     # bezel, 52 levels brighter than the other sides' (11.6 px); seed 1 #30, #98: a wrong outline's
-    # fit, whose bezels now agree better in level, no longer outscores the right one (18, 238 px). Each
-    # within the bench's 3 px p95
+    # fit, whose bezels now agree better in level, no longer outscores the right one (18, 238 px). Seed
+    # 0 #114: a dark UI's cards taken for the screen, its empty part below them as dark as the housing
+    # and too wide for a chin (213 px). Each within the bench's 3 px p95
     placement = PlacementOptions(mode="free", camera_tilt_deg=(0.0, 12.0))
     config = SimRigConfig(app=app, dut=dut, theme=theme, seed=seed, placement=placement)
     image, visible = _simulated_photo(config)

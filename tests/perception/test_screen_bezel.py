@@ -113,6 +113,20 @@ def test_a_dark_ui_cut_short_at_its_own_boundary_is_extended_to_the_body(kept: s
     assert np.abs(extended - corners(x, y, w, h)).max() < 2.0
 
 
+def test_a_dark_ui_with_an_empty_part_as_dark_as_its_housing_is_extended_over_it() -> None:
+    # bench seed 0 #114: below its cards a dark UI shows nothing, 3 levels under the housing and as
+    # uniform, 175 px up to the body's outline (the other sides' bezels are 19 px): no chin is that
+    # wide, and unlit glass is black
+    image = draw_device(BODY[0] + 2)
+    x, y, w, h = SCREEN
+    empty = (x, round(y + 0.4 * h), x + w - 1, y + h - 1)
+    cv2.rectangle(image, empty[:2], empty[2:], (BODY[0] - 3,) * 3, -1)
+    part = corners(x, y, w, 0.4 * h)
+    extended = extend_to_body(_value_float(image), part, 48)
+    assert extended is not None
+    assert np.abs(extended - corners(x, y, w, h)).max() < 2.0
+
+
 def test_a_light_ui_cut_short_is_extended_to_its_body_lying_on_paper() -> None:
     # the light below a bar taken for the screen (the arm cut the rest off); beyond the body's bottom
     # outline lies a sheet of paper, not the desk the other sides' outlines border on

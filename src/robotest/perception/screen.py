@@ -1719,7 +1719,8 @@ def extend_to_body(value_f: NDArray[np.float32], quad: Quad, samples: int) -> Qu
     screen, its bezel invisible against it. The body around it tells: the screen ends one bezel width
     inside the body's outline on every side. Sides whose outline is a bezel width away stay; a side
     whose outline is much further out moves out to one bezel width inside it, if what it takes in shows
-    a UI (a chin or unlit glass is as dark and uniform as the housing). None if no side moves."""
+    a UI (a chin or unlit glass is as dark and uniform as the housing) or is too wide for a chin and
+    not as black as unlit glass (a dark UI's empty part). None if no side moves."""
     sides = side_lengths(quad)
     size = math.sqrt(abs(polygon_area(quad)))
     scans: list[_SideScan] = []
@@ -1776,7 +1777,7 @@ def extend_to_body(value_f: NDArray[np.float32], quad: Quad, samples: int) -> Qu
             first = o[0].line.offset
             body = max((r for r in o if r.line.offset <= first + 3.0 * bezel), key=lambda r: r.line.strength)
             edge = body.line.offset - bezel
-            if _shows_ui(scan, edge, body.inside, lit_only=not desk_side):
+            if _shows_ui(scan, edge, body.inside, bezel, lit_only=not desk_side):
                 lines.append(_Line(edge, body.line.slope, body.line.strength, -1))
                 moved = True
                 continue
@@ -1829,18 +1830,27 @@ def _to_body(value_f: NDArray[np.float32], quad: Quad, image_area: float, config
     return refit[0] if polygon_area(refit[0]) >= 0.85 * polygon_area(extended) else extended
 
 
-def _shows_ui(scan: _SideScan, width: float, housing: float, lit_only: bool = False) -> bool:
+UNLIT_GLASS = 6.0  # grey levels under the housing: unlit glass is black, a dark UI's background is not
+
+
+def _shows_ui(scan: _SideScan, width: float, housing: float, bezel: float, lit_only: bool = False) -> bool:
     """The band ``width`` px wide outside the scanned side is part of a screen: lit (brighter than the
     housing) or, unless ``lit_only``, holding a UI (texts, icons: contrast along the side), where a
-    chin or unlit glass is as dark and as uniform as the housing."""
+    chin or unlit glass is as dark and as uniform as the housing; or wider than a housing's widest
+    bezel (``HOUSING_WIDTHS``, of the ``bezel`` seen elsewhere) and not as black as unlit glass: the
+    empty part of a dark UI, which is as uniform as a chin, but no chin is that wide."""
     at = scan.offsets
     values = scan.profiles[:, (at > 1.0) & (at < width - 1.0)]
     if values.size == 0:
         return False
-    if float(np.median(values)) >= housing + 6.0:
+    level = float(np.median(values))
+    if level >= housing + 6.0:
         return True
+    if lit_only:
+        return False
     along = np.std(values, axis=0)  # per offset: how much the band varies along the side
-    return not lit_only and float(np.percentile(along, 90)) >= 8.0
+    wide = width > HOUSING_WIDTHS[1] * bezel and level > housing - UNLIT_GLASS
+    return wide or float(np.percentile(along, 90)) >= 8.0
 
 
 def _plausible(quad: Quad, image_area: float, config: ScreenConfig) -> bool:
