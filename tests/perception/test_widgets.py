@@ -220,6 +220,23 @@ def test_a_launcher_glyph_takes_its_caption_below_the_tile_the_edges_missed() ->
     assert attach_captions([glyph, unread], w / h) == [glyph, unread]
 
 
+def test_a_tab_bar_s_glyphs_take_their_unread_captions_far_below() -> None:
+    # 960 x 576 px (a dark HMI, bench seed 1 #51): each tab's thin glyph, 14 x 14 px, its caption too
+    # small to read boxed as a line 1.5 glyph heights below; the tab's tile is too faint to see
+    w, h = 960, 576
+    glyphs = [
+        (WidgetKind.BUTTON, ScreenBox(x / w, 516 / h, (x + 14) / w, 530 / h), "", 1.0) for x in (150, 600)
+    ]
+    captions = [
+        (WidgetKind.TEXT, ScreenBox(x / w, 551 / h, (x + 68) / w, 565 / h), "", 1.0) for x in (123, 573)
+    ]
+    assert attach_captions([*glyphs, *captions], w / h) == [
+        (WidgetKind.BUTTON, ScreenBox(x / w, 516 / h, (x + 68) / w, 565 / h), "", 1.0) for x in (123, 573)
+    ]
+    # a glyph alone on its row takes no unread line that far below (it is the next row's text)
+    assert attach_captions([glyphs[0], captions[0]], w / h) == [glyphs[0], captions[0]]
+
+
 def test_a_keyboard_s_key_takes_no_key_of_the_next_row_as_its_caption() -> None:
     # 960 x 632 px (an HMI's keyboard): unread letter keys on a row, "DEL" read on the row below,
     # two key heights under the "n" key; the row's other keys have nothing under them

@@ -988,7 +988,21 @@ def attach_captions(
     either does the same, and the caption says what. The caption may be unread (tiny text is boxed by
     the edge detector as a wide, short blob). ``screen_aspect``: the screen's width / height in px."""
     icons = [i for i, (k, b, t, _) in enumerate(found) if _is_icon(k, b, t, screen_aspect)]
-    captioned = {i for i in icons if _caption_of(found, i, set(), FAR_CAPTION_GAP, screen_aspect) >= 0}
+    rows = {
+        i: [
+            k
+            for k in icons
+            if min(found[k][1].y1, found[i][1].y1) - max(found[k][1].y0, found[i][1].y0)
+            > 0.5 * found[i][1].height
+        ]
+        for i in icons
+    }
+    # an unread caption far below is an icon's only on a row of icons (a tab bar's), each captioned
+    captioned = {
+        i
+        for i in icons
+        if _caption_of(found, i, set(), FAR_CAPTION_GAP, screen_aspect, len(rows[i]) > 1) >= 0
+    }
     used: set[int] = set()
     out: list[tuple[WidgetKind, ScreenBox, str, float]] = []
     for i in icons:
@@ -998,13 +1012,9 @@ def attach_captions(
         # a caption sits within an icon's height below it, or further below a glyph on a tile the
         # edge detector did not see, as long as every icon on its row has one (a launcher's row, a
         # tab bar; not a keyboard's row of keys over the next row's)
-        row = [
-            k
-            for k in icons
-            if min(found[k][1].y1, icon.y1) - max(found[k][1].y0, icon.y0) > 0.5 * icon.height
-        ]
+        row = rows[i]
         reach = FAR_CAPTION_GAP if set(row) <= captioned else 1.0
-        best = _caption_of(found, i, used, reach, screen_aspect)
+        best = _caption_of(found, i, used, reach, screen_aspect, len(row) > 1)
         if best >= 0:
             used.update((i, best))
             _, caption, c_text, c_conf = found[best]
@@ -1021,9 +1031,11 @@ def _caption_of(
     used: set[int],
     reach: float,
     screen_aspect: float,
+    unread_far: bool = False,
 ) -> int:
     """The index of the caption nearest below ``found[icon]``, within ``reach`` icon heights of it (a
-    caption further than one height away is read text), or -1."""
+    caption further than one height away is read text or, if ``unread_far``, an unread line), or
+    -1."""
     box = found[icon][1]
     best, best_gap = -1, reach
     size = max(box.width, box.height / screen_aspect)  # a thin glyph's box is off its centre
@@ -1036,7 +1048,11 @@ def _caption_of(
             caption.height <= 1.6 * box.height
             and caption.width <= 8 * box.width
             and (bool(c_text) or caption.width * screen_aspect > 1.5 * caption.height)
-            and (gap < 1.0 or sum(ch.isalnum() for ch in c_text) >= 2)
+            and (
+                gap < 1.0
+                or sum(ch.isalnum() for ch in c_text) >= 2
+                or (unread_far and not c_text and _unread_line(caption, screen_aspect))
+            )
         )
         if -0.3 <= gap < best_gap and centred and caption_like and (gap < 1.0 or _alone(found, icon, j)):
             best, best_gap = j, gap
