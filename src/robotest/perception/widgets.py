@@ -1031,7 +1031,7 @@ def _caption_of(
     used: set[int],
     reach: float,
     screen_aspect: float,
-    unread_far: bool = False,
+    unread_far: bool,
 ) -> int:
     """The index of the caption nearest below ``found[icon]``, within ``reach`` icon heights of it (a
     caption further than one height away is read text or, if ``unread_far``, an unread line), or
