@@ -461,3 +461,43 @@ def test_a_dark_uis_dim_status_bar_is_screen_not_bezel(status: int, blur: float)
     image, screen, body = draw_dark_hmi_with_a_dim_status_bar(status, blur)
     fitted = fit_screen_in_body(_value_float(image), body, 48)
     assert fitted is not None and np.abs(fitted[0] - screen).max() < 1.0
+
+
+def draw_dark_hmi_with_a_margin_as_dark_as_its_bezel(
+    bars: bool, arm: bool = False
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """A landscape HMI in a wide bezel (28 px) showing a dark UI whose page ends 14 px before the
+    screen's right edge: that margin is the bezel's colour, and its status bar (top) and tab bar
+    (bottom) run across it to the edge, if ``bars``; the arm's lit stripe ends over the right bezel
+    if ``arm``. Returns the photo, the screen and the body."""
+    x, y, w, h, bezel, margin = 150, 90, 360, 240, 28, 14
+    image = np.full((480, 640, 3), DESK, np.uint8)
+    cv2.rectangle(image, (x - bezel, y - bezel), (x + w + bezel - 1, y + h + bezel - 1), BODY, -1)
+    cv2.rectangle(image, (x, y), (x + w - margin - 1, y + h - 1), (57, 57, 57), -1)
+    for row in range(y + 40, y + h - 50, 24):
+        for col in range(x + 12, x + w - 70, 46):
+            cv2.rectangle(image, (col, row), (col + 34, row + 6), (150, 150, 150), -1)
+    bar_ends = x + w - 1 if bars else x + w - margin - 1
+    cv2.rectangle(image, (x, y), (bar_ends, y + 13), (BODY[0] + 20,) * 3, -1)
+    cv2.rectangle(image, (x, y + h - 30), (bar_ends, y + h - 1), (BODY[0] + 16,) * 3, -1)
+    if arm:
+        cv2.rectangle(image, (x + w - 60, y + 100), (x + w + 10, y + 118), (95, 95, 95), -1)
+    noisy = image.astype(np.float32) + np.random.default_rng(0).normal(0, 2.0, image.shape)
+    photo = np.asarray(cv2.GaussianBlur(np.clip(noisy, 0, 255), (0, 0), 1.2), dtype=np.uint8)
+    return photo, corners(x, y, w, h), corners(x - bezel, y - bezel, w + 2 * bezel, h + 2 * bezel)
+
+
+def test_a_dark_uis_margin_crossed_by_its_bars_is_screen_not_a_chin() -> None:
+    # the right side's band (margin and bezel, 42 px) is wider than the other sides' 28 px, and a short
+    # side's may be a chin; but the status and tab bars light it where they cross it, and the bezel
+    # beyond stays dark there: the screen's edge lies the bezel's width inside the outline
+    image, screen, body = draw_dark_hmi_with_a_margin_as_dark_as_its_bezel(bars=True)
+    fitted = fit_screen_in_body(_value_float(image), body, 48)
+    assert fitted is not None and np.abs(fitted[0] - screen).max() < 1.5
+    # without bars across it the margin is as uniform as a chin; the arm's stripe, ending over the
+    # bezel, lights the margin but lifts the bezel beyond it too: the page's edge is the screen's
+    for arm in (False, True):
+        image, screen, body = draw_dark_hmi_with_a_margin_as_dark_as_its_bezel(bars=False, arm=arm)
+        fitted = fit_screen_in_body(_value_float(image), body, 48)
+        assert fitted is not None
+        assert np.abs(fitted[0][[1, 2], 0] - (screen[1, 0] - 14)).max() < 1.5

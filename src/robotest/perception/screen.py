@@ -1114,6 +1114,40 @@ def _holds_lit_strip(scan: _SideScan, bezel: _Bezel) -> bool:
     return False
 
 
+BAR_CROSSING_BLUR = 3.0  # px inside a screen's edge that its blur spans: a band's extra part is judged past
+BEZEL_STEADY = 3.0  # grey levels: a bezel nothing lies over stays this close to its level along the side
+BAR_SAMPLES = 3  # samples along a side: the fewest a bar across its band spans (fewer are a glyph's stroke)
+
+
+def _crossed_by_lit_bar(scan: _SideScan, bezel: _Bezel, narrow: float) -> bool:
+    """Whether a dark UI's bar (its status bar, a tab bar) runs across the band taken for ``bezel``,
+    which is wider than the ``narrow`` width other sides agree on: in a run of samples along the side,
+    the band's extra part (clear of its edge's blur) is ``LIT_STRIP`` levels brighter than the bezel
+    beyond it, which stays at its level there (the arm over the band changes both). A chin is one
+    material along its whole length; a dark UI's margin as dark as the bezel is not, where a bar
+    crosses it. A run along more than half the side is a lit screen's glow, not a bar (and a screen
+    edge as clear as the side's strongest is a lit screen's)."""
+    if bezel.gap is None or bezel.gap - narrow < BAR_CROSSING_BLUR + 1.0 + LIT_STRIP_PX:
+        return False
+    if bezel.screen.strength >= CLEAR_EDGE * max(line.strength for line in scan.lines):
+        return False
+    start = (bezel.screen.offset + bezel.screen.slope * scan.u)[:, None]
+    split = start + bezel.gap - narrow
+    at = scan.offsets[None, :]
+    extra = (at >= start + BAR_CROSSING_BLUR) & (at <= split - 1.0)
+    beyond = (at >= split + 1.0) & (at <= start + bezel.gap - 2.0)  # clear of the outline's blur
+    extra_n, beyond_n = extra.sum(axis=1), beyond.sum(axis=1)
+    judged = (extra_n > 0) & (beyond_n > 0)
+    if judged.mean() < 0.5:
+        return False
+    extra_level = np.where(extra, scan.profiles, 0.0).sum(axis=1) / np.maximum(extra_n, 1)
+    beyond_level = np.where(beyond, scan.profiles, 0.0).sum(axis=1) / np.maximum(beyond_n, 1)
+    steady = np.abs(beyond_level - np.median(beyond_level[judged])) <= BEZEL_STEADY
+    lit = judged & steady & (extra_level >= beyond_level + LIT_STRIP)
+    longest = max((end - begin + 1 for begin, end in _runs(lit)), default=0)
+    return BAR_SAMPLES <= longest <= 0.5 * len(scan.u)
+
+
 def _line_points(scan: _SideScan, line: _Line) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Two points on ``line`` in image px."""
     pts = []
@@ -1206,7 +1240,8 @@ def fit_screen_in_body(
             # short side's): a long side's band wider than a width two other sides agree on ends at
             # a dark UI's own boundary, and the side lies that width inside its outline (a bezel
             # seen, as wide as elsewhere); so does any side's band that begins with lit screen (a
-            # dark UI's status bar, dimmer than the UI but brighter than the bezel)
+            # dark UI's status bar, dimmer than the UI but brighter than the bezel) or that a dark
+            # UI's bar crosses (its margin, as dark as the bezel, taken for a chin)
             narrow = _narrowest_agreed(
                 [o.gap for o in chosen if o is not None and o is not c and o.gap is not None]
             )
@@ -1215,7 +1250,10 @@ def fit_screen_in_body(
                 and narrow is not None
                 and (
                     (lengths[i] > lengths[(i + 1) % 4] and c.gap > 1.3 * narrow)
-                    or (c.gap > narrow + LIT_STRIP_PX and _holds_lit_strip(scans[i], c))
+                    or (
+                        c.gap > narrow + LIT_STRIP_PX
+                        and (_holds_lit_strip(scans[i], c) or _crossed_by_lit_bar(scans[i], c, narrow))
+                    )
                 )
                 and (moved := _outline(scans[i], narrow, bezel_level)) is not None
             ):
