@@ -724,6 +724,24 @@ def test_a_small_icon_on_a_landscape_screen_is_found() -> None:
     assert any(abs(b[0] - 20) <= 2 and abs(b[1] - 20) <= 2 and b[3] <= 32 for b in boxes)
 
 
+def test_an_icon_under_a_camera_cutout_is_found_though_it_touches_the_bar_boundary() -> None:
+    # a phone's light status bar over its app bar, and under the punch hole an icon whose visible part
+    # is as white as the status bar and touches it: the boundary from side to side bends around the
+    # icon, and the contour would be dropped across the screen with it
+    screen = np.full((960, 432, 3), 240, np.uint8)
+    screen[:42] = 250
+    screen[42:96] = (181, 81, 63)
+    cv2.rectangle(screen, (208, 42), (223, 57), (250, 250, 250), -1)
+    cv2.rectangle(screen, (40, 300), (431, 340), (181, 81, 63), -1)  # a button flush with the right side
+    blurred = np.asarray(cv2.GaussianBlur(screen, (5, 5), 0), np.uint8)
+    boxes = [tuple(int(v) for v in b) for b in detect_non_text(blurred)]
+    assert any(
+        abs(b[0] - 208) <= 2 and abs(b[2] - 224) <= 2 and 42 <= b[1] <= 47 and abs(b[3] - 58) <= 2
+        for b in boxes
+    )
+    assert any(abs(b[0] - 40) <= 2 and abs(b[1] - 300) <= 2 and b[2] >= 429 for b in boxes)
+
+
 def test_the_arm_s_slanting_stripes_are_not_widgets() -> None:
     screen = np.full((960, 440, 3), 235, np.uint8)
     stripe = np.array([[100, 700], [130, 715], [330, 315], [300, 300]], np.int32)  # 27 deg off vertical

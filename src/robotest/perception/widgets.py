@@ -118,6 +118,22 @@ def _edge_threshold(grey: NDArray[np.uint8]) -> float:
     return float(np.clip(0.35 * strong, 30.0, 75.0))
 
 
+SIDE_TO_SIDE = 0.9  # of a row between the screen's side bands: a bar's boundary covers this much
+
+
+def _side_to_side_rows(closed: NDArray[np.integer[Any] | np.floating[Any]], edge: int) -> NDArray[np.bool_]:
+    """Rows on a line from side to side of the screen (a bar's boundary): the edges, thickened 3 px
+    to take a slightly slanted line, cover ``SIDE_TO_SIDE`` of the row between the bands left out at
+    the sides (gaps where something as bright as the bar touches it), both of its ends included (a
+    button flush with one side does not reach the other)."""
+    w = closed.shape[1]
+    on = cv2.dilate(closed, np.ones((3, 1), np.uint8))[:, edge : w - edge] > 0
+    end = max(2, round(0.02 * w))
+    return np.asarray(
+        (on.mean(axis=1) >= SIDE_TO_SIDE) & on[:, :end].all(axis=1) & on[:, -end:].all(axis=1), np.bool_
+    )
+
+
 def detect_non_text(screen: BgrImage, config: WidgetConfig | None = None) -> Boxes:
     """Candidate non-text widgets: bounding rectangles of closed Canny contours, filtered."""
     config = config or WidgetConfig()
@@ -138,6 +154,9 @@ def detect_non_text(screen: BgrImage, config: WidgetConfig | None = None) -> Box
     edges[:, -edge:] = 0
     kernel = np.ones((config.closing_px, config.closing_px), np.uint8)
     closed = cv2.morphologyEx(edges, cv2.MORPH_CLOSE, kernel)
+    # a bar's boundary from side to side would join what touches it (an icon under a camera cutout,
+    # lit like the status bar over it) into one contour across the screen, which is dropped
+    closed[_side_to_side_rows(closed, edge)] = 0
     contours, _ = cv2.findContours(closed, cv2.RETR_LIST, cv2.CHAIN_APPROX_SIMPLE)
     if not contours:
         return np.zeros((0, 4), np.int64)
