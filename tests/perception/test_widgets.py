@@ -28,6 +28,7 @@ from robotest.perception.widgets import (
     ink_box,
     is_icon_glyph,
     join_unread_text,
+    list_row_extent,
     merge_text_and_boxes,
     outlined_boxes,
     slider_track,
@@ -324,6 +325,35 @@ def test_the_letters_of_an_unread_subtitle_are_their_row_s() -> None:
     out = group_list_rows(found, w / h)
     assert [(f[0], f[2]) for f in out] == [(WidgetKind.LIST, "Apples"), (WidgetKind.LIST, "Bread")]
     assert out[0][1].y1 * h == pytest.approx(319 + 37)
+
+
+def draw_dark_list_row(subtitle_level: int, icon: int = 20, next_row_at: int = 400) -> np.ndarray:
+    """960 x 600 px of a dark list whose background glows from 40 to 70 grey levels across the width:
+    a row's icon (``icon`` px high from 330 px) and bright title, under the title its subtitle
+    ``subtitle_level`` over the background and longer than it, a divider across the screen below,
+    the next row's title from ``next_row_at``."""
+    grey = np.repeat(np.linspace(40, 70, 960)[None, :], 600, axis=0)
+    cv2.circle(grey, (40, 330 + icon // 2), icon // 2, 180, -1)
+    grey[333:345, 70:140] = 200
+    grey[350:356, 70:200] += subtitle_level
+    grey[358:360] += 24
+    grey[next_row_at : next_row_at + 12, 70:150] = 200
+    noisy = grey + np.random.default_rng(0).normal(0, 2.0, grey.shape)
+    return np.asarray(cv2.GaussianBlur(np.clip(noisy, 0, 255), (0, 0), 1.0), np.uint8)
+
+
+def test_a_list_row_s_box_takes_its_dim_subtitle_but_not_a_divider_or_the_next_row() -> None:
+    # a row boxed over its icon and title (30-140 px): a dark theme's dim subtitle under it is taken,
+    # one as faint as the camera's grain is not
+    row = ScreenBox(30 / 960, 330 / 600, 140 / 960, 350 / 600)
+    for level, right, bottom in ((17, 200, 357), (5, 140, 350)):
+        grown = list_row_extent(draw_dark_list_row(level), row)
+        assert (grown.x0, grown.y0) == (row.x0, row.y0)
+        assert abs(grown.x1 * 960 - right) <= 3 and abs(grown.y1 * 600 - bottom) <= 2
+    # a row 40 px high with no subtitle: the next row's title 14 px under it is another row's
+    row = ScreenBox(30 / 960, 330 / 600, 140 / 960, 370 / 600)
+    grown = list_row_extent(draw_dark_list_row(0, icon=40, next_row_at=384), row)
+    assert abs(grown.x1 * 960 - 140) <= 3 and abs(grown.y1 * 600 - 370) <= 2
 
 
 def test_the_tabs_under_a_list_are_no_row_of_it() -> None:

@@ -1177,6 +1177,46 @@ def group_list_rows(
     return grouped + [f for i, f in enumerate(found) if i not in used]
 
 
+ROW_INK = 12.0  # grey levels off a row's local background: a dark theme's dim subtitle (15-20), not grain
+ROW_LINE_GAP = 0.25  # of a row's height: the gap between its title and its subtitle is narrower
+
+
+def _run_end(mask: NDArray[np.bool_], start: int, gap: int) -> int:
+    """Where the True entries of ``mask`` from ``start`` on end, bridging gaps up to ``gap``."""
+    end = start
+    for k in np.flatnonzero(mask[start:]) + start:
+        if k - end > gap:
+            break
+        end = int(k) + 1
+    return end
+
+
+def list_row_extent(grey: NDArray[np.uint8], box: ScreenBox) -> ScreenBox:
+    """A list row's box grown over the faint ink that neither OCR read nor the edge detector boxed (a
+    dark theme's dim subtitle under its title, longer than it): ink, ``ROW_INK`` off the background
+    (the median over four times the row's height around each pixel, where ink is the lesser part): below
+    the box with gaps under ``ROW_LINE_GAP`` of its height (the next row lies further), then right
+    of it with gaps under its height (between words). A line across the row (a divider) is no ink."""
+    h, w = grey.shape
+    x0, y0, x1, y1 = int(box.x0 * w), int(box.y0 * h), int(np.ceil(box.x1 * w)), int(np.ceil(box.y1 * h))
+    height = y1 - y0
+    bottom, top = min(h, y1 + (height + 1) // 2), max(0, y0 - 2 * height)
+    if height < 2 or w - x0 < 3:
+        return box
+    context = grey[top : min(h, y1 + 2 * height), x0:]
+    # the background is smooth: its median is taken at a scale where the row is 8 px high
+    scale = max(1, height // 8)
+    size = (max(1, context.shape[1] // scale), max(1, context.shape[0] // scale))
+    small = cv2.resize(context, size, interpolation=cv2.INTER_AREA)
+    median = cv2.medianBlur(np.asarray(small, np.uint8), 4 * (height // scale) + 1)
+    background = cv2.resize(median, (context.shape[1], context.shape[0]))[y0 - top : bottom - top]
+    ink = np.abs(grey[y0:bottom, x0:].astype(np.int16) - background.astype(np.int16)) >= ROW_INK
+    ink[ink.mean(axis=1) > 0.5] = False
+    below = _run_end(ink[:, : x1 - x0].sum(axis=1) >= 2, height, max(2, int(ROW_LINE_GAP * height)))
+    right = _run_end(ink[:below].sum(axis=0) >= 2, x1 - x0, max(2, height))
+    return ScreenBox(box.x0, box.y0, min(1.0, (x0 + right) / w), min(1.0, (y0 + below) / h))
+
+
 TAB_BAR_TOP = 0.8  # of the screen's height: a tab bar at the screen's foot lies below this
 TAB_INK = 18.0  # grey levels off the bar's own colour: a tab's icon or caption
 TAB_GAP = 0.03  # of the screen's width: ink this close is one tab's (a caption's letters)
@@ -1370,6 +1410,11 @@ class WidgetExtractor:
             found.append((kind, box, raw.text, raw.confidence))
         found = group_list_rows(attach_captions(attach_labels(found, w / h), w / h), w / h)
         found = split_tab_bar(found, grey)
+        if any(f[0] is WidgetKind.LIST for f in found):
+            smooth = np.asarray(cv2.GaussianBlur(grey, (3, 3), 0), np.uint8)
+            found = [
+                (k, list_row_extent(smooth, b) if k is WidgetKind.LIST else b, t, c) for k, b, t, c in found
+            ]
         smallest = self.config.min_widget_fraction * min(w, h)
         found = [
             f
