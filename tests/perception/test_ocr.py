@@ -166,6 +166,13 @@ def test_close_boxes_on_one_row_merge() -> None:
     assert merged[0].box == (0, 0, 120, 21) and merged[0].confidence == pytest.approx(0.95)
 
 
+def test_a_list_row_s_icon_read_as_a_glyph_does_not_join_its_title() -> None:
+    # a music row (bench seed 0 #84): its note icon, read as "5", spans the title and the subtitle
+    icon = TextLine("5", (12, 370, 51, 418), 0.98, (Word("5", (12, 370, 51, 418)),))
+    title = TextLine("Neon Rain", (62, 372, 190, 398), 0.97, (Word("Neon Rain", (62, 372, 190, 398)),))
+    assert [m.text for m in merge_lines([icon, title], 0.6)] == ["5", "Neon Rain"]
+
+
 def test_config_is_validated() -> None:
     with pytest.raises(PerceptionError, match="min_confidence"):
         OcrConfig(min_confidence=1.5)

@@ -316,17 +316,23 @@ def _line_of(text: str, score: float, words: list[tuple[str, Box]]) -> TextLine:
     return TextLine(text, box, score, tuple(Word(w, b) for w, b in words))
 
 
+MERGE_HEIGHT_RATIO = 1.5  # the pieces of one text line are about as tall; an icon beside a title is taller
+
+
 def merge_lines(lines: list[TextLine], merge_gap_lines: float) -> list[TextLine]:
-    """Join boxes of one text the detector split: same row (vertical overlap > 60 %), horizontal gap
-    below ``merge_gap_lines`` line heights."""
+    """Join boxes of one text the detector split: same row (vertical overlap > 60 %), about as tall
+    (a list row's icon read as a glyph, as tall as its title and subtitle, is not its title's),
+    horizontal gap below ``merge_gap_lines`` line heights."""
     ordered = sorted(lines, key=lambda t: (t.box[1], t.box[0]))
     out: list[TextLine] = []
     for line in ordered:
         for i, prev in enumerate(out):
-            h = min(prev.box[3] - prev.box[1], line.box[3] - line.box[1])
+            heights = (prev.box[3] - prev.box[1], line.box[3] - line.box[1])
+            h = min(heights)
             overlap = min(prev.box[3], line.box[3]) - max(prev.box[1], line.box[1])
             gap = line.box[0] - prev.box[2]
-            if h > 0 and overlap > 0.6 * h and -0.2 * h <= gap <= merge_gap_lines * h:
+            similar = max(heights) <= MERGE_HEIGHT_RATIO * h
+            if h > 0 and similar and overlap > 0.6 * h and -0.2 * h <= gap <= merge_gap_lines * h:
                 words = prev.words + line.words
                 out[i] = TextLine(
                     f"{prev.text} {line.text}",
