@@ -866,6 +866,16 @@ def _keyboard_present(lines: list[TextLine], size: tuple[int, int]) -> bool:
     return len(singles) >= 10
 
 
+def _run_end(mask: NDArray[np.bool_], start: int, gap: int) -> int:
+    """Where the True entries of ``mask`` from ``start`` on end, bridging gaps up to ``gap``."""
+    end = start
+    for k in np.flatnonzero(mask[start:]) + start:
+        if k - end > gap:
+            break
+        end = int(k) + 1
+    return end
+
+
 TRACK_CONTRAST = 8.0  # grey levels a slider's unfilled track lies off the row around it, at least
 TRACK_GAP = 0.02  # of the screen's width: breaks in a track this short (noise, the knob's rim) are bridged
 
@@ -881,17 +891,10 @@ def slider_track(grey: NDArray[np.uint8], box: Box) -> tuple[int, int]:
     rows = grey[y0:y1].astype(np.float64)
     track = grey[max(0, middle - 1) : middle + 2].astype(np.float64).mean(axis=0)
     on = np.abs(track - np.median(rows, axis=0)) >= TRACK_CONTRAST
-    bridged = max(2, round(TRACK_GAP * width))
-
-    def end_of_track(start: int, step: int) -> int:
-        last = x = start
-        while BEZEL_PX <= x + step < width - BEZEL_PX and abs(x + step - last) <= bridged:
-            x += step
-            if on[x]:
-                last = x
-        return last
-
-    return end_of_track(x0, -1), end_of_track(x1 - 1, 1) + 1
+    gap = max(2, round(TRACK_GAP * width)) - 1  # px of no track between two of track
+    on[:BEZEL_PX] = on[width - BEZEL_PX :] = False  # the bezel's blur is no track
+    left = x0 - _run_end(on[x0 - 1 :: -1] if x0 > 0 else on[:0], 0, gap)
+    return left, _run_end(on, x1, gap)
 
 
 def attach_labels(
@@ -1181,16 +1184,6 @@ ROW_INK = 12.0  # grey levels off a row's local background: a dark theme's dim s
 ROW_LINE_GAP = 0.25  # of a row's height: the gap between its title and its subtitle is narrower
 
 
-def _run_end(mask: NDArray[np.bool_], start: int, gap: int) -> int:
-    """Where the True entries of ``mask`` from ``start`` on end, bridging gaps up to ``gap``."""
-    end = start
-    for k in np.flatnonzero(mask[start:]) + start:
-        if k - end > gap:
-            break
-        end = int(k) + 1
-    return end
-
-
 def list_row_extent(grey: NDArray[np.uint8], box: ScreenBox) -> ScreenBox:
     """A list row's box grown over the faint ink that neither OCR read nor the edge detector boxed (a
     dark theme's dim subtitle under its title, longer than it): ink, ``ROW_INK`` off the background
@@ -1200,9 +1193,9 @@ def list_row_extent(grey: NDArray[np.uint8], box: ScreenBox) -> ScreenBox:
     h, w = grey.shape
     x0, y0, x1, y1 = int(box.x0 * w), int(box.y0 * h), int(np.ceil(box.x1 * w)), int(np.ceil(box.y1 * h))
     height = y1 - y0
-    bottom, top = min(h, y1 + (height + 1) // 2), max(0, y0 - 2 * height)
     if height < 2 or w - x0 < 3:
         return box
+    bottom, top = min(h, y1 + (height + 1) // 2), max(0, y0 - 2 * height)
     context = grey[top : min(h, y1 + 2 * height), x0:]
     # the background is smooth: its median is taken at a scale where the row is 8 px high
     scale = max(1, height // 8)
