@@ -33,10 +33,13 @@ How the truth is turned into what a camera can see (simulator truth, evaluation 
   undistorted photo. Recall over all drawn words and over every truth word are reported beside it.
 
     python bench/perception_accuracy.py [--photos 200] [--pairs 60] [--seed 0] [--screen-only]
+        [--true-corners]
 
 ``detection_failures.photos`` lists every failed photo (device, theme, arm told to hover over the
 screen, share of the screen under the arm, kind of failure, worst corner); ``--screen-only`` runs the
-detection part alone.
+detection part alone; ``--true-corners`` adds ``widgets.on_true_corners``: widgets and OCR on every
+screen rectified with its true corners, which splits what is lost between screen detection and
+widget extraction.
 """
 
 from __future__ import annotations
@@ -58,7 +61,15 @@ from robotest.geometry import DeskPoint, ScreenBox
 from robotest.perception.calibration import CameraCalibration, Undistorter, calibrate_camera
 from robotest.perception.compare import compare_screens
 from robotest.perception.ocr import RapidOcrBackend, TextReader, ocr_up_scorer
-from robotest.perception.screen import ScreenTracker, detect_screen, rectify
+from robotest.perception.screen import (
+    ScreenConfig,
+    ScreenTracker,
+    detect_screen,
+    homography_for,
+    rectified_size_for,
+    rectify,
+    warp,
+)
 from robotest.perception.types import ScreenDetection
 from robotest.perception.widgets import WidgetExtractor
 from robotest.sim import render
@@ -407,18 +418,20 @@ def _height_band(ink_px: float) -> tuple[float, float]:
     return _HEIGHT_BANDS[i], _HEIGHT_BANDS[min(i + 1, len(_HEIGHT_BANDS) - 1)]
 
 
-def one_to_one_matches(predicted: list[ScreenBox], truth: list[ScreenBox], threshold: float) -> list[int]:
-    """The truths matched by pairing greedily by descending IoU, each prediction and each truth used
-    at most once."""
+def one_to_one_matches(
+    predicted: list[ScreenBox], truth: list[ScreenBox], threshold: float
+) -> list[tuple[int, int]]:
+    """The (prediction, truth) pairs matched greedily by descending IoU, each prediction and each
+    truth used at most once."""
     if not predicted or not truth:
         return []
     iou = np.array([[p.iou(t) for t in truth] for p in predicted])
-    matched: list[int] = []
+    matched: list[tuple[int, int]] = []
     while True:
         i, j = np.unravel_index(int(np.argmax(iou)), iou.shape)
         if iou[i, j] < threshold:
             return matched
-        matched.append(int(j))
+        matched.append((int(i), int(j)))
         iou[i, :] = -1.0
         iou[:, j] = -1.0
 
@@ -440,10 +453,18 @@ def words_of(text: str) -> list[str]:
     return [t.lower() for t in _WORD.findall(text)]
 
 
+def truth_rectified(undistorted: np.ndarray, corners: np.ndarray) -> np.ndarray:
+    """The screen rectified with its true corners (TL, TR, BR, BL in undistorted px; simulator truth,
+    evaluation only): what widget extraction would be given by a perfect screen detection."""
+    size = rectified_size_for(corners, ScreenConfig())
+    return np.asarray(warp(undistorted, homography_for(corners, size), size))
+
+
 def evaluate_photos(
-    count: int, seed: int, backend: RapidOcrBackend, screen_only: bool = False
+    count: int, seed: int, backend: RapidOcrBackend, screen_only: bool = False, true_corners: bool = False
 ) -> dict[str, object]:
-    """Screen detection, widgets and OCR on ``count`` photos; ``screen_only``: detection alone."""
+    """Screen detection, widgets and OCR on ``count`` photos; ``screen_only``: detection alone;
+    ``true_corners``: widgets and OCR also on every screen rectified with its true corners."""
     rng = np.random.default_rng(seed)
     up = ocr_up_scorer(backend)
     reader = TextReader(backend=backend)
@@ -451,11 +472,13 @@ def evaluate_photos(
     matched = matched_views = n_pred = n_truth = n_truth_ok = 0
     cm_pred = cm_truth = 0
     by_kind: dict[str, list[int]] = {}  # truth kind: [matched, seen] on found screens
+    by_predicted_kind: dict[str, list[int]] = {}  # predicted kind: [matched, predicted]
     words = {"legible": [0, 0, 0], "seen": [0, 0, 0]}  # found, total, total on found screens
     words_found_all = words_total_all = 0
     detect_ms: list[float] = []
     per_device: dict[str, list[float]] = {}
     by_height: dict[tuple[float, float], tuple[int, int]] = {}  # found screens: (hits, words) per band
+    ceiling = [0, 0, 0]  # on true corners: matched, predicted, legible words read
     failed: list[dict[str, object]] = []
     for index in range(count):
         sample = make_sample(index, seed, rng)
@@ -494,6 +517,13 @@ def evaluate_photos(
             words[key][1] += len(ws)
         all_words = [w for it in items for w in words_of(it.text)]
         words_total_all += len(all_words)
+        if true_corners:
+            ideal = WidgetExtractor(reader).extract(truth_rectified(undistorted, truth_visible))
+            ideal_boxes = [p.box for p in ideal.widgets]
+            ceiling[0] += len(one_to_one_matches(ideal_boxes, [it.box for it in seen], 0.5))
+            ceiling[1] += len(ideal.widgets)
+            ideal_read = {w for line in ideal.lines for w in words_of(line.text)}
+            ceiling[2] += sum(w in ideal_read for w in word_sets["legible"])
         if kind != "ok":
             continue
         n_truth_ok += len(seen)
@@ -502,8 +532,14 @@ def evaluate_photos(
         extraction = WidgetExtractor(reader).extract(rectify(undistorted, detection))
         predicted = [p.box for p in extraction.widgets]
         n_pred += len(predicted)
-        matched_truths = one_to_one_matches(predicted, [it.box for it in seen], 0.5)
-        matched += len(matched_truths)
+        pairs = one_to_one_matches(predicted, [it.box for it in seen], 0.5)
+        matched += len(pairs)
+        matched_truths = {j for _, j in pairs}
+        matched_predictions = {i for i, _ in pairs}
+        for i, widget in enumerate(extraction.widgets):
+            of_type = by_predicted_kind.setdefault(str(widget.kind), [0, 0])
+            of_type[0] += i in matched_predictions
+            of_type[1] += 1
         for j, it in enumerate(seen):
             of_kind = by_kind.setdefault(it.kind, [0, 0])
             of_kind[0] += j in matched_truths
@@ -551,6 +587,14 @@ def evaluate_photos(
     }
     if screen_only:
         return screen
+    on_true_corners = {
+        "widget_precision": ratio(ceiling[0], ceiling[1]),
+        "widget_recall": ratio(ceiling[0], n_truth),
+        "ocr_word_recall": ratio(ceiling[2], words["legible"][1]),
+        "definition": "the same matching and word counting with every photo's screen rectified with "
+        "its true corners (simulator truth): what a perfect screen detection would give; the gap to "
+        "the figures above is what detection costs, failures and corner error together",
+    }
     return screen | {
         "widgets": {
             "precision": ratio(matched, n_pred),
@@ -559,6 +603,10 @@ def evaluate_photos(
             "recall_on_found_screens_by_kind": {
                 kind: {"recall": ratio(hit, total), "truths": total}
                 for kind, (hit, total) in sorted(by_kind.items())
+            },
+            "precision_by_predicted_kind": {
+                kind: {"precision": ratio(hit, total), "predicted": total}
+                for kind, (hit, total) in sorted(by_predicted_kind.items())
             },
             "iou": 0.5,
             "definition": "one-to-one greedy matching by IoU >= 0.5 between predicted widgets and the "
@@ -579,7 +627,8 @@ def evaluate_photos(
                 "definition": "not one-to-one: IoU >= 0.5, or the prediction lies >= 80 % inside the "
                 "truth view box (a diagnostic, not the target metric)",
             },
-        },
+        }
+        | ({"on_true_corners": on_true_corners} if true_corners else {}),
         "ocr_word_recall": ratio(words["legible"][0], words["legible"][1]),
         "ocr_word_recall_on_found_screens": ratio(words["legible"][0], words["legible"][2]),
         "ocr_words": {
@@ -768,6 +817,12 @@ def main() -> None:
         help="screen detection alone (no widgets, OCR, pairs or calibration): a quicker loop when "
         "working on screen recognition",
     )
+    parser.add_argument(
+        "--true-corners",
+        action="store_true",
+        help="also extract widgets and read text on each screen rectified with its true corners "
+        "(simulator truth): what a perfect screen detection would give; about a third longer",
+    )
     args = parser.parse_args()
     backend = RapidOcrBackend()
     start = time.perf_counter()
@@ -783,7 +838,7 @@ def main() -> None:
             }
         )
         return
-    photos = evaluate_photos(args.photos, args.seed, backend)
+    photos = evaluate_photos(args.photos, args.seed, backend, true_corners=args.true_corners)
     pairs = evaluate_pairs(args.pairs, args.seed, backend)
     calibration = evaluate_calibration(args.calibrations, args.seed)
     emit(

@@ -5,10 +5,13 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
+import cv2
 import numpy as np
 
+from robotest.geometry import ScreenBox
+
 sys.path.insert(0, str(Path(__file__).parents[2] / "bench"))
-from perception_accuracy import drawn_box
+from perception_accuracy import drawn_box, one_to_one_matches, truth_rectified
 
 PAGE, BAR, INK = (250, 250, 250), (181, 81, 63), (255, 255, 255)
 
@@ -60,3 +63,31 @@ def test_a_cutout_and_a_smaller_widget_drawn_over_are_not_the_widget() -> None:
     panel[15:49, 180:220] = 0  # a notch: no pixels there
     shown[15:49, 180:220] = False
     assert drawn_box(panel, shown, (20, 15, 300, 49), 1, [(245, 18, 275, 32)]) == (30, 24, 110, 40)
+
+
+def test_the_screen_rectified_with_its_true_corners_is_upright_and_fills_the_image() -> None:
+    photo = np.zeros((400, 600, 3), np.uint8)
+    corners = np.array([[200.0, 60.0], [500.0, 110.0], [450.0, 350.0], [150.0, 300.0]])  # TL TR BR BL
+    cv2.fillConvexPoly(photo, np.round(corners).astype(np.int32), (255, 255, 255))
+    top, left = (corners[0] + corners[1]) / 2, (corners[0] + corners[3]) / 2
+    top_left = np.array([corners[0], top, corners.mean(axis=0), left])
+    cv2.fillConvexPoly(photo, np.round(top_left).astype(np.int32), (0, 0, 255))  # the TL quarter red
+    screen = truth_rectified(photo, corners)
+    h, w = screen.shape[:2]
+    assert max(h, w) == 960 and w > h  # the long side as perception rectifies it, landscape as drawn
+    assert tuple(screen[h // 4, w // 4]) == (0, 0, 255)  # not turned or mirrored
+    assert tuple(screen[3 * h // 4, 3 * w // 4]) == (255, 255, 255)
+    inner = screen[3:-3, 3:-3]
+    assert (inner.max(axis=2) > 200).all()  # the quad fills it: no desk within 3 px of its border
+
+
+def test_matching_pairs_each_prediction_with_at_most_one_truth_best_overlap_first() -> None:
+    truths = [ScreenBox(0.0, 0.0, 0.2, 0.1), ScreenBox(0.5, 0.5, 0.7, 0.6)]
+    predicted = [
+        ScreenBox(0.01, 0.0, 0.21, 0.1),  # the first truth, nearly exactly
+        ScreenBox(0.0, 0.0, 0.18, 0.1),  # the first truth too, less well: left unmatched
+        ScreenBox(0.8, 0.8, 0.9, 0.9),  # nothing there
+        ScreenBox(0.52, 0.5, 0.72, 0.6),
+    ]
+    assert sorted(one_to_one_matches(predicted, truths, 0.5)) == [(0, 0), (3, 1)]
+    assert one_to_one_matches(predicted[2:3], truths, 0.5) == []
