@@ -179,6 +179,10 @@ def _simulated_photo(config: SimRigConfig) -> tuple[np.ndarray, np.ndarray]:
         ("settings", "hmi-7in-framed", "dark", 100030),
         ("diet", "phone-punch-hole", "dark", 100098),
         ("diet", "phone-regular", "dark", 114),
+        ("shopping", "hmi-7in-framed", "dark", 95),
+        ("settings", "hmi-7in", "dark", 100006),
+        ("shopping", "hmi-7in", "dark", 100111),
+        ("diet", "hmi-7in", "dark", 100186),
     ],
 )
 def test_detects_simulated_screens_that_once_failed(app: str, dut: str, theme: Theme, seed: int) -> None:
@@ -205,7 +209,9 @@ def test_detects_simulated_screens_that_once_failed(app: str, dut: str, theme: T
     # bezel, 52 levels brighter than the other sides' (11.6 px); seed 1 #30, #98: a wrong outline's
     # fit, whose bezels now agree better in level, no longer outscores the right one (18, 238 px). Seed
     # 0 #114: a dark UI's cards taken for the screen, its empty part below them as dark as the housing
-    # and too wide for a chin (213 px). Each within the bench's 3 px p95
+    # and too wide for a chin (213 px). Seed 0 #95, seed 1 #6 #111 #186: a dark UI's own band along a
+    # side, darker than the bezel but at most half as wide, taken for unlit glass (7-14 px). Each
+    # within the bench's 3 px p95
     placement = PlacementOptions(mode="free", camera_tilt_deg=(0.0, 12.0))
     config = SimRigConfig(app=app, dut=dut, theme=theme, seed=seed, placement=placement)
     image, visible = _simulated_photo(config)

@@ -15,7 +15,10 @@ from robotest.perception.screen import (
     _desk_between,
     _flank_of,
     _Line,
+    _out_to_panel_edge,
     _outline_around,
+    _PanelEdge,
+    _stepping_into_the_ui,
     _value_float,
     choose_orientation,
     detect_screen,
@@ -31,6 +34,7 @@ DESK = (150, 160, 170)
 BODY = (24, 24, 24)
 SCREEN = (240, 60, 160, 340)  # x0, y0 of the screen, then width and height in px
 BEZEL = 12
+DARK_UI = 34  # a dark theme's background, a little lighter than the housing (24)
 
 
 def draw_device(screen_colour: int, strip: int = 0, invisible_right: bool = False) -> np.ndarray:
@@ -88,17 +92,28 @@ def test_an_invisible_edge_is_placed_by_the_other_sides_bezel() -> None:
     assert np.abs(fitted[0] - corners(x, y, w, h)).max() < 1.5
 
 
-def test_unlit_glass_along_a_side_is_not_screen() -> None:
-    image = draw_device(200, strip=30)
+@pytest.mark.parametrize("strip", [BEZEL, 30])
+def test_unlit_glass_along_a_side_is_not_screen(strip: int) -> None:
+    image = draw_device(200, strip=strip)
     x, y, w, h = SCREEN
     fitted = fit_screen_in_body(
         _value_float(image), corners(x - BEZEL, y - BEZEL, w + 2 * BEZEL, h + 2 * BEZEL), 48
     )
     assert fitted is not None
-    assert np.abs(fitted[0] - corners(x, y, w, h - 30)).max() < 1.0
+    assert np.abs(fitted[0] - corners(x, y, w, h - strip)).max() < 1.0
 
 
-DARK_UI = 34  # a dark theme's background, a little lighter than the housing (24)
+def test_a_dark_uis_margin_darker_than_its_bezel_is_screen() -> None:
+    # bench seed 0 #95, seed 1 #6 #111 #186: a dark UI's own band along a side, darker than the
+    # bezel, taken for unlit glass (7-14 px off); unlit glass is as wide as the housing over it,
+    # about a bezel, and this band is a third of one
+    image = draw_device(DARK_UI, strip=4)
+    x, y, w, h = SCREEN
+    fitted = fit_screen_in_body(
+        _value_float(image), corners(x - BEZEL, y - BEZEL, w + 2 * BEZEL, h + 2 * BEZEL), 48
+    )
+    assert fitted is not None
+    assert np.abs(fitted[0] - corners(x, y, w, h)).max() < 1.0
 
 
 @pytest.mark.parametrize("kept", ["top", "bottom"])
@@ -410,12 +425,77 @@ def test_a_side_under_a_housing_keeps_its_place_when_the_panels_edge_is_moved() 
     assert abs(placed[2, 1] - (panel[2, 1] + 30)) < 1.5
 
 
-@pytest.mark.parametrize("screen_colour", [200, 18])
-def test_a_lit_screens_edge_is_no_panel_edge_line(screen_colour: int) -> None:
-    # the bezel between the lit screen and the desk is a dark band between two rises, not a line
+@pytest.mark.parametrize("screen_colour", [200, DARK_UI])
+def test_a_lit_screens_edge_is_no_panel_edge(screen_colour: int) -> None:
+    # the bezel between a screen lighter than it and the desk is a dark band between two rises
     x, y, w, h = SCREEN
     body = corners(x - BEZEL, y - BEZEL, w + 2 * BEZEL, h + 2 * BEZEL)
     assert panel_edge_quad(_value_float(draw_device(screen_colour)), body, None, 48) is None
+
+
+BLACK_UI = 18  # a dark theme's background darker than the housing (24)
+
+
+def test_a_dark_ui_darker_than_its_bezel_steps_down_at_the_panels_edge_beside_a_screen_found() -> None:
+    x, y, w, h = SCREEN
+    body = corners(x - BEZEL, y - BEZEL, w + 2 * BEZEL, h + 2 * BEZEL)
+    value = _value_float(draw_device(BLACK_UI))
+    found = panel_edge_quad(value, body, corners(x + 20, y + 20, w - 40, h / 2), 48)
+    assert found is not None
+    assert np.abs(found - corners(x, y, w, h)).max() < 1.5, found
+    # with no screen found, a panel that is off (as dark) steps down from its bezel as well
+    assert panel_edge_quad(value, body, None, 48) is None
+
+
+@pytest.mark.parametrize("strip", [BEZEL, 30])
+def test_a_step_into_unlit_glass_is_no_panel_edge_and_the_lit_screen_keeps_its_side(strip: int) -> None:
+    # a housing over the panel's bottom: from the bezel down into unlit glass darker than the UI
+    # (seed 0 #50, a framed HMI); its other sides step down into the UI
+    image = draw_device(BLACK_UI, strip=strip)
+    x, y, w, h = SCREEN
+    body = corners(x - BEZEL, y - BEZEL, w + 2 * BEZEL, h + 2 * BEZEL)
+    lit = corners(x, y, w, h - strip)
+    found = panel_edge_quad(_value_float(image), body, lit, 48)
+    assert found is not None
+    assert np.abs(found - lit).max() < 1.5, found
+
+
+def test_a_step_is_the_panels_edge_only_from_the_bezel_into_the_ui_the_other_sides_show() -> None:
+    into_the_ui = _PanelEdge(26.0, True, 21.0, 25.0)
+    line = _PanelEdge(27.0, False, 25.0, 25.0)
+    from_glare = _PanelEdge(26.0, True, 33.8, 44.9)  # a UI's boundary under glare (seed 0 #70)
+    into_unlit_glass = _PanelEdge(27.3, True, 13.8, 26.8)  # a housing's edge (seed 0 #50)
+    assert _stepping_into_the_ui((into_the_ui, into_the_ui, into_the_ui, None)) == (
+        into_the_ui,
+        into_the_ui,
+        into_the_ui,
+        None,
+    )
+    assert _stepping_into_the_ui((line, line, from_glare, line)) == (line, line, None, line)
+    assert _stepping_into_the_ui((into_the_ui, into_unlit_glass, into_the_ui, into_the_ui)) == (
+        into_the_ui,
+        None,
+        into_the_ui,
+        into_the_ui,
+    )
+
+
+@pytest.mark.parametrize(("out_in_the_bezel", "moved"), [(4, True), (BEZEL // 2 + 2, False)])
+def test_a_screen_found_in_part_moves_to_the_panels_edge_unless_far_out_in_the_bezel(
+    out_in_the_bezel: int, moved: bool
+) -> None:
+    # the upper half of the screen, its left side fitted a little out in the bezel (seed 0 #86: a
+    # bright button across a black UI, its edge taken for the screen's)
+    image = draw_device(BLACK_UI)
+    x, y, w, h = SCREEN
+    body = corners(x - BEZEL, y - BEZEL, w + 2 * BEZEL, h + 2 * BEZEL)
+    part = corners(x - out_in_the_bezel, y, w + out_in_the_bezel, h / 2)
+    area = float(image.shape[0] * image.shape[1])
+    result = _out_to_panel_edge(_value_float(image), part, [body], area, ScreenConfig())
+    if moved:
+        assert np.abs(result - corners(x, y, w, h)).max() < 1.5, result
+    else:
+        assert result is part
 
 
 def test_a_screens_body_outline_is_found_around_it_with_one_side_in_shadow() -> None:

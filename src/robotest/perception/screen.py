@@ -1259,7 +1259,7 @@ def fit_screen_in_body(
             ):
                 lines.append(moved)
             else:
-                lines.append(_unlit_strip(scans[i], c) or c.screen)
+                lines.append(_unlit_strip(scans[i], c, typical) or c.screen)
             n_seen += 1
             continue
         # no bezel seen here: the outline, if one is, moved in by the typical width
@@ -1276,11 +1276,25 @@ def fit_screen_in_body(
 
 
 PANEL_LINE_DEPTH = 1.0  # grey levels a panel's edge line lies under the bezel and the screen beside it
+PANEL_STEP_DEPTH = 2.5  # grey levels a dark UI lies under its bezel, at least, for its edge to show
+PANEL_STEP_BEZEL = 5.0  # grey levels a step's bezel may lie off the other sides' (one finish, glare)
+PANEL_STEP_FOOT = 3.5  # px inside a blurred step's middle that its foot lies, at most
+PANEL_BORDER_DEPTH = 0.5  # grey levels the panel's unlit border at a step's foot lies under the UI
 PANEL_LINE_AGREE = 1.25  # the widest bezel width at which the line is seen over the narrowest
 HOUSING_WIDTHS = (1.6, 3.0)  # a housing's bezel, in bezel widths: a side within this keeps its place
 _PANEL_LINE_RIM = 6.0  # px inside a body's outline that its blurred edge spans
 _PANEL_LINES_PER_SIDE = 5  # the outermost lines per side that are combined
 _LINE_TILTS = np.tan(np.radians(np.linspace(-1.0, 1.0, 21)))  # of a panel's edge against its outline
+
+
+class _PanelEdge(NamedTuple):
+    """A panel's edge seen across one side: ``width`` px inside the body's outline, a thin dark line
+    (the glass over the panel's unlit border) or a ``step`` down into a UI darker than its bezel."""
+
+    width: float
+    step: bool
+    inside: float  # the level 1.5-3.5 px inside it (the UI's, or the bezel's beside a line)
+    outside: float  # the level 1.5-3.5 px outside it (the bezel's)
 
 
 def _outline_aligned_profile(
@@ -1295,46 +1309,81 @@ def _outline_aligned_profile(
     return np.asarray(np.median(np.asarray(rows), axis=0), np.float64)
 
 
-def _panel_lines(profile: NDArray[np.float64], rel: NDArray[np.float64], limit: float) -> list[float]:
-    """Bezel widths (px inside the outline, up to ``limit``, outermost first) at which ``profile`` dips
-    in a thin line: ``PANEL_LINE_DEPTH`` under the levels 1.5-3.5 px either side, those two alike (a
-    line, not a step such as a lit screen's edge), and a flat band (the bezel) from it to the outline."""
-    found: list[float] = []
+def _beside(profile: NDArray[np.float64], rel: NDArray[np.float64], p: float) -> tuple[float, float]:
+    """The mean levels 1.5-3.5 px inside and outside of ``p``."""
+    inner = float(profile[(rel >= p - 3.5) & (rel <= p - 1.5)].mean())
+    outer = float(profile[(rel >= p + 1.5) & (rel <= p + 3.5)].mean())
+    return inner, outer
+
+
+def _panel_edges(profile: NDArray[np.float64], rel: NDArray[np.float64], limit: float) -> list[_PanelEdge]:
+    """The panel's edges in ``profile`` (px inside the outline, up to ``limit``, outermost first), each
+    with a flat band (the bezel) from it to the outline: a thin line ``PANEL_LINE_DEPTH`` under the
+    levels either side, those two alike (a line, not a lit screen's edge); or a step down into a
+    screen ``PANEL_STEP_DEPTH`` darker than the bezel (a lit screen is brighter than its bezel)."""
+    # the levels beside each position, 2 samples further either way than edges are looked for (a
+    # step is where the difference peaks)
+    levels = np.full((len(rel), 2), np.nan)
+    for j, p in enumerate(rel):
+        if -limit - 2.0 <= p <= -_PANEL_LINE_RIM - 1.5:
+            levels[j] = _beside(profile, rel, float(p))
+    steps = np.where(np.isnan(levels[:, 0]), -np.inf, levels[:, 1] - levels[:, 0])
+    found: list[_PanelEdge] = []
     for j in range(len(rel) - 1, -1, -1):
         p = float(rel[j])
         if p > -_PANEL_LINE_RIM - 3.5:
             continue  # too close to the outline for a bezel band between the two
         if p < -limit:
             break
-        inner = float(profile[(rel >= p - 3.5) & (rel <= p - 1.5)].mean())
-        outer = float(profile[(rel >= p + 1.5) & (rel <= p + 3.5)].mean())
-        depth = min(inner, outer) - float(profile[j])
-        if depth < PANEL_LINE_DEPTH or profile[j] > profile[max(0, j - 2) : j + 3].min():
-            continue
-        if abs(inner - outer) > max(3.0, depth):
-            continue
         band = profile[(rel >= p + 2.0) & (rel <= -_PANEL_LINE_RIM)]
-        if band.size >= 4 and float(band.max() - band.min()) <= 4.0:
-            found.append(-p)
-    return found
+        if band.size < 4 or float(band.max() - band.min()) > 4.0:
+            continue
+        inner, outer = (float(v) for v in levels[j])
+        depth = min(inner, outer) - float(profile[j])
+        if (
+            depth >= PANEL_LINE_DEPTH
+            and profile[j] <= profile[max(0, j - 2) : j + 3].min()
+            and abs(inner - outer) <= max(3.0, depth)
+        ):
+            found.append(_PanelEdge(-p, False, inner, outer))
+        elif steps[j] >= PANEL_STEP_DEPTH and steps[j] >= steps[max(0, j - 2) : j + 3].max():
+            found.append(_PanelEdge(-p, True, inner, outer))
+    # a line's outer flank steps down into it: the line is the edge
+    return [
+        e
+        for e in found
+        if not (e.step and any(not f.step and e.width < f.width <= e.width + PANEL_STEP_FOOT for f in found))
+    ]
 
 
 def panel_edge_quad(
     value_f: NDArray[np.float32], body: Quad, current: Quad | None, samples: int
 ) -> Quad | None:
+    """The screen in a device ``body`` told by the panel's own edge (see ``_panel_edge_fit``)."""
+    fit = _panel_edge_fit(value_f, body, current, samples)
+    return None if fit is None else fit[0]
+
+
+def _panel_edge_fit(
+    value_f: NDArray[np.float32], body: Quad, current: Quad | None, samples: int
+) -> tuple[Quad, int] | None:
     """The screen in a device ``body`` told by the panel's own edge. Between the bezel and the
     screen's light runs the glass over the panel's unlit border: a thin line a level or two darker
-    than both, parallel to the outline one bezel width inside it. A dark UI as dark as its bezel has
-    no other edge there, and its own boundaries further in pass for the screen's. The line must show
-    on three or four sides at widths that agree (``PANEL_LINE_AGREE``). A side without it keeps
-    ``current``'s side (the screen found so far) where that lies a housing's width inside the outline
-    (``HOUSING_WIDTHS``), else lies as far in as the others. None if fewer sides show it."""
+    than both, parallel to the outline one bezel width inside it; a UI darker than its bezel steps
+    down there (a step counts beside a ``current`` screen only: a panel that is off steps down too).
+    A dark UI as dark as its bezel, or darker, has no other edge there, and its own boundaries
+    further in pass for the screen's. The edge must show on three or four sides at widths that agree
+    (``PANEL_LINE_AGREE``). A side without it keeps ``current``'s side (the screen found so far)
+    where that lies a housing's width inside the outline (``HOUSING_WIDTHS``) or unlit glass lies
+    between the two, else lies as far in as the others. Returns the quad and how many sides show the
+    edge; None if fewer than three."""
     size = math.sqrt(abs(polygon_area(body)))
     limit = 0.2 * size
     rel = np.arange(-limit - 4.0, 4.0, 0.5)
     scans: list[_SideScan] = []
     outlines: list[_Line] = []
-    options: list[list[float | None]] = []
+    options: list[list[_PanelEdge | None]] = []
+    profiles: list[NDArray[np.float64]] = []
     for i in range(4):
         scan = _scan_side(value_f, body[i], body[(i + 1) % 4], limit + 8.0, samples, 0.5, 1.0)
         near = [ln for ln in scan.lines if abs(ln.offset) <= _PANEL_LINE_RIM]
@@ -1343,50 +1392,109 @@ def panel_edge_quad(
         outline = max(near, key=lambda ln: ln.strength)
         scans.append(scan)
         outlines.append(outline)
-        widths = _panel_lines(_outline_aligned_profile(scan, outline, rel), rel, limit)
-        options.append([*widths[:_PANEL_LINES_PER_SIDE], None])
-    best: tuple[tuple[int, float], tuple[float | None, ...]] | None = None
-    for combo in itertools.product(*options):
-        seen = [w for w in combo if w is not None]
-        if len(seen) < 3 or max(seen) > PANEL_LINE_AGREE * min(seen):
+        profiles.append(_outline_aligned_profile(scan, outline, rel))
+        # a panel that is off steps down from its bezel too: a step marks the edge of a screen
+        # found lit (``current``), not of a dark slab
+        edges = [e for e in _panel_edges(profiles[-1], rel, limit) if current is not None or not e.step]
+        options.append([*edges[:_PANEL_LINES_PER_SIDE], None])
+    best: tuple[tuple[int, int, float], tuple[_PanelEdge | None, ...]] | None = None
+    for combo in map(_stepping_into_the_ui, itertools.product(*options)):
+        widths = [e.width for e in combo if e is not None]
+        if len(widths) < 3 or max(widths) > PANEL_LINE_AGREE * min(widths):
             continue
-        key = (len(seen), -sum(seen))  # the most sides, then the outermost lines
+        # the most sides, then the most lines (a step may be a UI's boundary, glare over its bezel),
+        # then the outermost edges
+        key = (len(widths), sum(e is not None and not e.step for e in combo), -sum(widths))
         if best is None or key > best[0]:
             best = (key, combo)
     if best is None:
         return None
-    typical = float(np.median([w for w in best[1] if w is not None]))
+    chosen = best[1]
+    seen = [e for e in chosen if e is not None]
+    typical = float(np.median([e.width for e in seen]))
     if current is None:
         kept, insets = body, np.zeros(4)
     else:
         kept, insets = _in_order_of(current, body), _insets(body, current) * size
     low, high = HOUSING_WIDTHS
+    unlit_under = min(float(np.median([e.inside for e in seen])), float(np.median([e.outside for e in seen])))
     fits = []
-    for i, width in enumerate(best[1]):
-        if width is None and low * typical <= insets[i] <= high * typical:
+    for i, edge_seen in enumerate(chosen):
+        if edge_seen is None and (
+            low * typical <= insets[i] <= high * typical
+            or (current is not None and _unlit_between(profiles[i], rel, insets[i], unlit_under))
+        ):
             p, q = kept[i], kept[(i + 1) % 4]
         else:
             o = outlines[i]
-            edge = _Line(o.offset - (typical if width is None else width), o.slope, o.strength, 1)
-            p, q = _line_points(scans[i], edge if width is None else _tilted_to_line(scans[i], edge))
+            width = typical if edge_seen is None else edge_seen.width
+            edge = _Line(o.offset - width, o.slope, o.strength, 1)
+            if edge_seen is not None:
+                edge = _tilted_to_edge(scans[i], edge, edge_seen.step)
+            p, q = _line_points(scans[i], edge)
         fits.append(_SideFit(p, (q - p) / float(np.linalg.norm(q - p)), 1.0, 1.0, 0.0))
-    return _intersect_fits(fits)
+    quad = _intersect_fits(fits)
+    return None if quad is None else (quad, len(seen))
 
 
-def _tilted_to_line(scan: _SideScan, edge: _Line) -> _Line:
-    """``edge`` (at a panel line found parallel to the outline) turned and moved to where the line
-    lies darkest: the panel's edge is at another depth than the body's outline, so perspective may
-    tilt the two apart a little."""
-    rel = np.arange(-2.0, 2.01, 0.25)
-    best = (0.0, edge)
+def _stepping_into_the_ui(combo: tuple[_PanelEdge | None, ...]) -> tuple[_PanelEdge | None, ...]:
+    """``combo`` without its steps that do not step from the bezel down into the UI the other sides
+    show: from a level ``PANEL_STEP_BEZEL`` off the bezel's elsewhere (glare over a UI's boundary, a
+    housing of another finish), or into glass ``PANEL_STEP_DEPTH`` darker than the UI elsewhere (a
+    housing's edge over unlit glass). Those sides do not show the panel's edge."""
+    if sum(e is not None for e in combo) < 2 or not any(e is not None and e.step for e in combo):
+        return combo
+
+    def into_the_ui(i: int, e: _PanelEdge) -> bool:
+        others = [o for k, o in enumerate(combo) if o is not None and k != i]
+        bezel = float(np.median([o.outside for o in others]))
+        ui_level = float(np.median([o.inside for o in others]))
+        return abs(e.outside - bezel) <= PANEL_STEP_BEZEL and e.inside >= ui_level - PANEL_STEP_DEPTH
+
+    return tuple(
+        None if e is not None and e.step and not into_the_ui(i, e) else e for i, e in enumerate(combo)
+    )
+
+
+def _unlit_between(
+    profile: NDArray[np.float64], rel: NDArray[np.float64], inset: float, under: float
+) -> bool:
+    """Whether the band from a side ``inset`` px inside the outline out to the outline's rim (of an
+    outline-aligned ``profile``) is unlit glass, ``PANEL_STEP_DEPTH`` darker than ``under`` (the
+    bezel's and the UI's levels where the panel's edge shows): a housing over the panel's edge, which
+    hides it there, and the screen found ends where the light does."""
+    band = profile[(rel >= -inset + 2.0) & (rel <= -_PANEL_LINE_RIM)]
+    return band.size >= 4 and float(np.median(band)) < under - PANEL_STEP_DEPTH
+
+
+def _tilted_to_edge(scan: _SideScan, edge: _Line, step: bool) -> _Line:
+    """``edge`` (at a panel edge found parallel to the outline) turned and moved to where the line
+    lies darkest, or the ``step`` is steepest: the panel's edge is at another depth than the body's
+    outline, so perspective may tilt the two apart a little."""
+    rel = np.arange(-8.0, 6.01, 0.25)
+    near = np.flatnonzero(np.abs(rel) <= 2.0)
+    tried: list[tuple[float, float, float, NDArray[np.float64]]] = []  # contrast, offset, slope, profile
     for tilt in _LINE_TILTS:
-        line = _Line(edge.offset, edge.slope + float(tilt), edge.strength, edge.polarity)
-        profile = _outline_aligned_profile(scan, line, rel)
-        j = int(np.argmin(profile))
-        depth = float(min(profile[0], profile[-1]) - profile[j])
-        if depth > best[0]:
-            best = (depth, _Line(edge.offset + float(rel[j]), line.slope, edge.strength, edge.polarity))
-    return best[1]
+        slope = edge.slope + float(tilt)
+        profile = _outline_aligned_profile(scan, _Line(edge.offset, slope, edge.strength, edge.polarity), rel)
+        if step:
+            contrast = np.array(
+                [outer - inner for inner, outer in (_beside(profile, rel, rel[j]) for j in near)]
+            )
+        else:
+            contrast = min(profile[near[0]], profile[near[-1]]) - profile[near]
+        k = int(np.argmax(contrast))
+        tried.append((float(contrast[k]), float(rel[near[k]]), slope, profile))
+    _, at, slope, profile = max(tried, key=lambda t: t[0])
+    if step:
+        # a blurred step's middle is the edge, unless the panel's unlit border shows at its foot (a
+        # line darker than the UI further in): the screen begins at that line, as where no step is
+        foot = (rel >= at - PANEL_STEP_FOOT) & (rel <= at)
+        ui_level = float(profile[(rel >= at - PANEL_STEP_FOOT - 2.5) & (rel <= at - PANEL_STEP_FOOT)].mean())
+        darkest = int(np.argmin(profile[foot]))
+        if float(profile[foot][darkest]) <= ui_level - PANEL_BORDER_DEPTH:
+            at = float(rel[foot][darkest])
+    return _Line(edge.offset + at, slope, edge.strength, edge.polarity)
 
 
 def _within(outer: Quad, inner: Quad, tolerance: float = 2.0) -> bool:
@@ -1399,13 +1507,20 @@ def _out_to_panel_edge(
     value_f: NDArray[np.float32], quad: Quad, bodies: list[Quad], image_area: float, config: ScreenConfig
 ) -> Quad:
     """``quad``, or the panel's edge in the smallest body holding it where that edge holds it and
-    runs further out (a dark UI's own boundary taken for the screen's)."""
+    runs further out (a dark UI's own boundary taken for the screen's). A larger panel whose edge
+    shows on all four sides may leave ``quad`` up to half a bezel width out: a side fitted where the
+    bezel is lighter than a dark UI lies out in the bezel."""
     holding = [b for b in bodies if _within(b, quad)]
     if not holding:
         return quad
     body = min(holding, key=lambda b: abs(polygon_area(b)))
-    panel = panel_edge_quad(value_f, body, quad, config.side_samples)
-    if panel is None or not _plausible(panel, image_area, config) or not _within(panel, quad):
+    fit = _panel_edge_fit(value_f, body, quad, config.side_samples)
+    if fit is None or not _plausible(fit[0], image_area, config):
+        return quad
+    panel, sides_seen = fit
+    bezel = float(np.median(_insets(body, panel))) * math.sqrt(abs(polygon_area(body)))
+    larger = abs(polygon_area(panel)) > abs(polygon_area(quad))
+    if not _within(panel, quad, 0.5 * bezel if larger and sides_seen == 4 else 2.0):
         return quad
     moved = float(np.linalg.norm(_in_order_of(panel, quad) - quad, axis=1).max())
     return panel if moved > 3.0 else quad
@@ -1427,10 +1542,16 @@ def _edge_threshold(bright: float) -> float:
     return float(np.clip(bright / 50.0, 1.2, 2.0))
 
 
-def _unlit_strip(scan: _SideScan, bezel: _Bezel) -> _Line | None:
+UNLIT_STRIP_MIN_WIDTH = 0.65  # of the bezel's width: the narrowest band of unlit glass
+
+
+def _unlit_strip(scan: _SideScan, bezel: _Bezel, bezel_width: float | None) -> _Line | None:
     """The inner edge of a uniform band along the whole side just inside the screen's edge, darker
     than the bezel: unlit glass (a housing covering the panel's edge), not part of the lit screen.
-    Where the arm crosses the side it covers the bezel as well: those samples are not judged."""
+    Where the arm crosses the side it covers the bezel as well: those samples are not judged.
+    A housing covers about as much of the panel as the bezel is wide (0.75 to 1.25 of its width
+    on the framed devices); a band much narrower (``UNLIT_STRIP_MIN_WIDTH`` of ``bezel_width``,
+    the width the sides agree on) is a dark UI's own margin or bar, and the screen's edge stays."""
     lines = list(scan.lines)
     j = lines.index(bezel.screen)
     edge = bezel.screen.offset + bezel.screen.slope * scan.u
@@ -1459,6 +1580,10 @@ def _unlit_strip(scan: _SideScan, bezel: _Bezel) -> _Line | None:
         # past the screen's edge, whose step is the clearest
         if inner.polarity < 0 and (found is None or inner.strength > found.strength):
             found = inner
+    if found is not None and bezel_width is not None:
+        width = float(np.median(edge - found.offset - found.slope * scan.u))
+        if width < UNLIT_STRIP_MIN_WIDTH * bezel_width:
+            return None
     return found
 
 
