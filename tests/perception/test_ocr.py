@@ -113,24 +113,52 @@ def test_refined_pass_rereads_doubtful_boxes_and_caches_them() -> None:
     assert backend.calls == 1  # the second frame's identical crop came from the cache
 
 
-def test_a_confident_refined_read_wins_over_a_slightly_surer_coarse_one() -> None:
-    class Close(ScriptedBackend):
-        def __init__(self, refined: tuple[str, float]) -> None:
-            super().__init__()
-            self.refined = refined
+class _Refined(ScriptedBackend):
+    """Reads "Hotes" at 0.895 coarsely and every refined crop as ``refined``; keeps the crops."""
 
-        def detect_and_read(self, image: np.ndarray) -> list:  # type: ignore[type-arg]
-            quad = np.array([[10, 10], [90, 10], [90, 30], [10, 30]], np.float64)
-            return [(quad, "Hotes", 0.895, [])]
+    def __init__(self, refined: tuple[str, float]) -> None:
+        super().__init__()
+        self.refined = refined
+        self.crops: list[np.ndarray] = []
 
-        def read(self, crop: np.ndarray) -> tuple[str, float]:
-            return self.refined
+    def detect_and_read(self, image: np.ndarray) -> list:  # type: ignore[type-arg]
+        quad = np.array([[10, 10], [90, 10], [90, 30], [10, 30]], np.float64)
+        return [(quad, "Hotes", 0.895, [])]
 
+    def read(self, crop: np.ndarray) -> tuple[str, float]:
+        self.crops.append(crop)
+        return self.refined
+
+
+def test_the_surer_of_the_coarse_and_the_refined_read_stands() -> None:
     image = np.full((100, 200, 3), 255, np.uint8)
     cv2.putText(image, "Notes", (12, 28), (0, 0, 0), FONT, 18)
-    assert [t.text for t in TextReader(OcrConfig(), Close(("Notes", 0.889))).read_screen(image)] == ["Notes"]
-    unsure = TextReader(OcrConfig(), Close(("N", 0.5))).read_screen(image)  # the refined pass is unsure
-    assert [t.text for t in unsure] == ["Hotes"] and unsure[0].confidence == pytest.approx(0.895)
+
+    def read(refined: tuple[str, float]) -> list[tuple[str, float]]:
+        lines = TextReader(OcrConfig(), _Refined(refined)).read_screen(image)
+        return [(t.text, round(t.confidence, 3)) for t in lines]
+
+    assert read(("Notes", 0.93)) == [("Notes", 0.93)]
+    assert read(("Nates", 0.88)) == [("Hotes", 0.895)]  # sure, but less so than the coarse read
+    assert read(("N", 0.5)) == [("Hotes", 0.895)]
+
+
+def test_refined_crops_are_smoothed_before_they_are_upscaled() -> None:
+    """A one-pixel checkerboard (a panel's pixel grid, sensor noise) is flattened, the text kept."""
+    image = np.full((100, 200, 3), 255, np.uint8)
+    image[::2, ::2] = image[1::2, 1::2] = 225
+    cv2.putText(image, "Notes", (12, 28), (0, 0, 0), FONT, 18)
+    crops = {}
+    for sigma in (0.0, 1.0):
+        backend = _Refined(("Notes", 0.93))
+        TextReader(OcrConfig(refine_smooth_sigma_px=sigma), backend).read_screen(image)
+        crops[sigma] = cv2.cvtColor(backend.crops[0], cv2.COLOR_BGR2GRAY).astype(np.float64)
+
+    def grid(crop: np.ndarray) -> float:  # the page's spread right of the word: the pattern's strength
+        return float(crop[:, -12:].std())
+
+    assert grid(crops[1.0]) < 0.5 * grid(crops[0.0])
+    assert crops[1.0].min() < 0.5 * np.median(crops[1.0])  # the strokes stay dark
 
 
 def test_low_confidence_text_is_dropped() -> None:
@@ -180,3 +208,5 @@ def test_config_is_validated() -> None:
         OcrConfig(det_sharpen_sigma_px=-1.0)
     with pytest.raises(PerceptionError, match="det_sharpen_amount"):
         OcrConfig(det_sharpen_amount=9.0)
+    with pytest.raises(PerceptionError, match="refine_smooth_sigma_px"):
+        OcrConfig(refine_smooth_sigma_px=-0.5)

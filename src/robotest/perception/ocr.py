@@ -36,6 +36,11 @@ class OcrConfig:
     det_sharpen_amount: float = 1.5  # unsharp-mask strength (1.5 = add 1.5x the detail)
     refine_below: float = 0.95  # boxes read less confidently than this get the refined pass
     refine_height_px: int = 48  # the recogniser's input height: crops are scaled to it
+    # A refined crop is smoothed before it is upscaled: at the scale of a photo pixel the rectified
+    # screen carries sensor noise, JPEG blocks and the panel's pixel grid, which the recogniser reads
+    # as strokes ("Bettings", "Travel plian"). On the accuracy bench's truth-rectified screens (two
+    # seeds, 400 photos, 799 legible words) 1.0 px reads 7 words more and 1 fewer than unsmoothed.
+    refine_smooth_sigma_px: float = 1.0
     split_gap_lines: float = 1.2  # a gap wider than this many line heights separates two texts
     merge_gap_lines: float = 0.6  # boxes on one line closer than this many line heights join
     cache_size: int = 512  # recognised crops remembered by appearance
@@ -56,6 +61,10 @@ class OcrConfig:
         if self.refine_height_px < 16 or self.split_gap_lines <= 0 or self.merge_gap_lines < 0:
             raise PerceptionError(
                 "OcrConfig: refine_height_px >= 16, split_gap_lines > 0, merge_gap_lines >= 0"
+            )
+        if not 0 <= self.refine_smooth_sigma_px <= 5:
+            raise PerceptionError(
+                f"OcrConfig.refine_smooth_sigma_px must be in 0..5, got {self.refine_smooth_sigma_px}"
             )
         if self.cache_size < 0 or self.threads < 1:
             raise PerceptionError("OcrConfig: cache_size >= 0 and threads >= 1")
@@ -210,10 +219,12 @@ class TextReader:
             box = _bounds(quad)
             refined_text, refined_score = text, score
             if score < self.config.refine_below:
-                # the finer granularity reads better where it is sure (a coarse "Hotes" at 0.895 is
-                # "Notes" at 0.889 from the upscaled crop); where it is not, the coarse read stands
+                # the surer of the two granularities stands: where the refined read is less sure
+                # than the coarse one it is more often wrong than right ("Now paying" at 0.867 over
+                # "Now playing" at 0.919; 400 bench photos' truth-rectified screens: 7 words more
+                # read and 2 fewer than taking every sure refined read)
                 finer = self._refine(image, box)
-                if self._sure(*finer):
+                if self._sure(*finer) and finer[1] > score:
                     refined_text, refined_score = finer
             if not self._sure(refined_text, refined_score):
                 continue
@@ -239,6 +250,8 @@ class TextReader:
         crop = image[y0:y1, x0:x1]
         if crop.shape[0] < 4 or crop.shape[1] < 4:
             return "", 0.0
+        if self.config.refine_smooth_sigma_px > 0:
+            crop = np.asarray(cv2.GaussianBlur(crop, (0, 0), self.config.refine_smooth_sigma_px), np.uint8)
         scale = self.config.refine_height_px / crop.shape[0]
         crop = np.asarray(
             cv2.resize(
