@@ -883,6 +883,8 @@ def test_grain_text_and_a_filled_button_are_no_outlined_box() -> None:
 
 def test_icon_glyphs_are_not_text() -> None:
     assert is_icon_glyph("口") and is_icon_glyph(" □ ") and not is_icon_glyph("OK") and not is_icon_glyph("A")
+    assert is_icon_glyph("←") and is_icon_glyph("‹") and is_icon_glyph("✕")  # a back button, a close one
+    assert not is_icon_glyph("←→") and not is_icon_glyph("a") and not is_icon_glyph("7")
 
 
 def test_config_is_validated() -> None:

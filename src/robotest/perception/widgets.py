@@ -796,13 +796,15 @@ def _has_label_beside(box: Box, labels: Boxes | None, width: int, unread: Boxes 
     )
 
 
-_SHAPE_GLYPHS = frozenset("□口○〇◯OoD0■●")
+# what OCR reads a lone icon as: a square or a circle (口, □, O), an arrow or a chevron (a back
+# button's ←), a check mark, a close cross, a menu's bars (☰)
+_ICON_GLYPHS = frozenset("□口○〇◯OoD0■●←→↑↓‹›<>«»✓✔✕×☰≡")
 
 
 def is_icon_glyph(text: str) -> bool:
-    """OCR reads a lone square or circle icon as a glyph (口, □, O): that is an icon, not text."""
+    """A lone character OCR read from an icon: that is an icon, not text."""
     stripped = text.strip()
-    return len(stripped) == 1 and stripped in _SHAPE_GLYPHS
+    return len(stripped) == 1 and stripped in _ICON_GLYPHS
 
 
 def _is_checkbox(screen: BgrImage, box: Box) -> bool:
