@@ -183,6 +183,7 @@ def _simulated_photo(config: SimRigConfig) -> tuple[np.ndarray, np.ndarray]:
         ("settings", "hmi-7in", "dark", 100006),
         ("shopping", "hmi-7in", "dark", 100111),
         ("diet", "hmi-7in", "dark", 100186),
+        ("banking", "hmi-7in", "light", 100176),
     ],
 )
 def test_detects_simulated_screens_that_once_failed(app: str, dut: str, theme: Theme, seed: int) -> None:
@@ -210,8 +211,9 @@ def test_detects_simulated_screens_that_once_failed(app: str, dut: str, theme: T
     # fit, whose bezels now agree better in level, no longer outscores the right one (18, 238 px). Seed
     # 0 #114: a dark UI's cards taken for the screen, its empty part below them as dark as the housing
     # and too wide for a chin (213 px). Seed 0 #95, seed 1 #6 #111 #186: a dark UI's own band along a
-    # side, darker than the bezel but at most half as wide, taken for unlit glass (7-14 px). Each
-    # within the bench's 3 px p95
+    # side, darker than the bezel but at most half as wide, taken for unlit glass (7-14 px). Seed 1
+    # #176: a light UI's long side, its band widened by the body's side a tilt shows, moved a bezel's
+    # width inside its outline as a dark UI's margin is (10.9 px). Each within the bench's 3 px p95
     placement = PlacementOptions(mode="free", camera_tilt_deg=(0.0, 12.0))
     config = SimRigConfig(app=app, dut=dut, theme=theme, seed=seed, placement=placement)
     image, visible = _simulated_photo(config)

@@ -37,12 +37,16 @@ BEZEL = 12
 DARK_UI = 34  # a dark theme's background, a little lighter than the housing (24)
 
 
-def draw_device(screen_colour: int, strip: int = 0, invisible_right: bool = False) -> np.ndarray:
+def draw_device(
+    screen_colour: int, strip: int = 0, invisible_right: bool = False, right_side: int = 0
+) -> np.ndarray:
     """A portrait device on a desk: body, bezel, a screen with rows of text-like strokes; ``strip`` px
-    of unlit black glass along the screen's bottom; the right edge the bezel's colour if asked."""
+    of unlit black glass along the screen's bottom; the right edge the bezel's colour if asked; the
+    body's side seen ``right_side`` px wide past the right bezel (a tilt shows it)."""
     image = np.full((480, 640, 3), DESK, np.uint8)
     x, y, w, h = SCREEN
-    cv2.rectangle(image, (x - BEZEL, y - BEZEL), (x + w + BEZEL - 1, y + h + BEZEL - 1), BODY, -1)
+    right = x + w + BEZEL + right_side - 1
+    cv2.rectangle(image, (x - BEZEL, y - BEZEL), (right, y + h + BEZEL - 1), BODY, -1)
     cv2.rectangle(image, (x, y), (x + w - 1, y + h - 1), (screen_colour,) * 3, -1)
     ink = (235, 235, 235) if screen_colour < 128 else (30, 30, 30)
     for row in range(y + 30, y + h - 40, 28):
@@ -112,6 +116,18 @@ def test_a_dark_uis_margin_darker_than_its_bezel_is_screen() -> None:
     fitted = fit_screen_in_body(
         _value_float(image), corners(x - BEZEL, y - BEZEL, w + 2 * BEZEL, h + 2 * BEZEL), 48
     )
+    assert fitted is not None
+    assert np.abs(fitted[0] - corners(x, y, w, h)).max() < 1.0
+
+
+def test_a_light_uis_long_side_keeps_its_clear_edge_past_the_bodys_side_seen_beyond_its_bezel() -> None:
+    # bench seed 1 #176: a tilt shows the body's side past one long side's bezel, so its band is 1.3x
+    # the others'; a dark UI's margin would be taken for such a band, a light UI's lit page is not
+    side = round(0.6 * BEZEL)
+    image = draw_device(200, right_side=side)
+    x, y, w, h = SCREEN
+    body = corners(x - BEZEL, y - BEZEL, w + 2 * BEZEL + side, h + 2 * BEZEL)
+    fitted = fit_screen_in_body(_value_float(image), body, 48)
     assert fitted is not None
     assert np.abs(fitted[0] - corners(x, y, w, h)).max() < 1.0
 

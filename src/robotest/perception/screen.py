@@ -1086,6 +1086,18 @@ def _bezels(scan: _SideScan, screen_bright: float) -> list[_Bezel]:
     return closed or out
 
 
+# grey levels a light UI's page lies over its bezel, at least (bench seed 1 #176: 199; the dark UI of
+# a once-failed notched phone: 28)
+LIT_PAGE = 100.0
+
+
+def _lit_inside(scan: _SideScan, bezel: _Bezel) -> bool:
+    """The screen just inside the bezel's inner edge is a light UI's lit page, with no dark margin to
+    take for bezel (its band is wider than the others' by the body's side, seen past a tilt)."""
+    inside = _beyond_level(scan, bezel.screen, -6.0, -2.0)
+    return inside is not None and inside >= bezel.level + LIT_PAGE
+
+
 LIT_STRIP = 4.0  # grey levels a strip of lit screen (a dark UI's status bar) lies over the bezel
 LIT_STRIP_PX = 3.0  # the narrowest such strip, and the narrowest band of bezel beyond it
 
@@ -1241,7 +1253,8 @@ def fit_screen_in_body(
             # a dark UI's own boundary, and the side lies that width inside its outline (a bezel
             # seen, as wide as elsewhere); so does any side's band that begins with lit screen (a
             # dark UI's status bar, dimmer than the UI but brighter than the bezel) or that a dark
-            # UI's bar crosses (its margin, as dark as the bezel, taken for a chin)
+            # UI's bar crosses (its margin, as dark as the bezel, taken for a chin). A light UI's lit
+            # page has no dark margin: its long side's band is wider by the body's side a tilt shows
             narrow = _narrowest_agreed(
                 [o.gap for o in chosen if o is not None and o is not c and o.gap is not None]
             )
@@ -1249,7 +1262,11 @@ def fit_screen_in_body(
                 c.gap is not None
                 and narrow is not None
                 and (
-                    (lengths[i] > lengths[(i + 1) % 4] and c.gap > 1.3 * narrow)
+                    (
+                        lengths[i] > lengths[(i + 1) % 4]
+                        and c.gap > 1.3 * narrow
+                        and not _lit_inside(scans[i], c)
+                    )
                     or (
                         c.gap > narrow + LIT_STRIP_PX
                         and (_holds_lit_strip(scans[i], c) or _crossed_by_lit_bar(scans[i], c, narrow))
