@@ -587,14 +587,20 @@ def evaluate_photos(
     }
     if screen_only:
         return screen
-    on_true_corners = {
-        "widget_precision": ratio(ceiling[0], ceiling[1]),
-        "widget_recall": ratio(ceiling[0], n_truth),
-        "ocr_word_recall": ratio(ceiling[2], words["legible"][1]),
-        "definition": "the same matching and word counting with every photo's screen rectified with "
-        "its true corners (simulator truth): what a perfect screen detection would give; the gap to "
-        "the figures above is what detection costs, failures and corner error together",
-    }
+    on_true_corners: dict[str, object] = (
+        {
+            "on_true_corners": {
+                "widget_precision": ratio(ceiling[0], ceiling[1]),
+                "widget_recall": ratio(ceiling[0], n_truth),
+                "ocr_word_recall": ratio(ceiling[2], words["legible"][1]),
+                "definition": "the same matching and word counting with every photo's screen rectified "
+                "with its true corners (simulator truth): what a perfect screen detection would give; "
+                "the gap to the figures above is what detection costs, failures and corner error together",
+            }
+        }
+        if true_corners
+        else {}
+    )
     return screen | {
         "widgets": {
             "precision": ratio(matched, n_pred),
@@ -628,7 +634,7 @@ def evaluate_photos(
                 "truth view box (a diagnostic, not the target metric)",
             },
         }
-        | ({"on_true_corners": on_true_corners} if true_corners else {}),
+        | on_true_corners,
         "ocr_word_recall": ratio(words["legible"][0], words["legible"][1]),
         "ocr_word_recall_on_found_screens": ratio(words["legible"][0], words["legible"][2]),
         "ocr_words": {
