@@ -23,6 +23,7 @@ from robotest.perception.screen import (
     fit_screen_in_body,
     follow_ring,
     homography_for,
+    past_occluded_ends,
     polygon_area,
     rectified_size_for,
     rectify,
@@ -317,6 +318,67 @@ def test_finds_the_screen_whose_corner_the_arm_hides(angle_deg: float, arm_width
     corners = np.asarray(detection.corners_px)
     worst = min(float(np.abs(np.roll(corners, k, 0) - screen).max()) for k in range(4))
     assert worst < 1.5, corners
+
+
+def _phone_whose_end_the_arm_covers(arm_x: float, angle_deg: float) -> tuple[np.ndarray, np.ndarray]:
+    """A light phone turned by ``angle_deg`` with a darker bar across its screen's end, and the arm's
+    elbow over that end: its round edge hides the bar's middle, a corner and the bezel there, centred
+    at ``arm_x`` px along the end (before the turn). The photo and the screen's true corners."""
+    rows, cols = np.mgrid[0:480, 0:720].astype(np.float32)
+    image: np.ndarray = np.full((480, 720), 110.0, np.float32)
+    x0, y0, x1, y1 = 300, 60, 459, 409
+    cv2.rectangle(image, (x0 - 9, y0 - 9), (x1 + 9, y1 + 9), 32.0, -1)
+    cv2.rectangle(image, (x0, y0), (x1, y1), 225.0, -1)
+    for y in range(y0 + 30, y1 - 80, 30):  # rows of text
+        cv2.line(image, (x0 + 15, y), (x0 + 100, y), 80.0, 2)
+    cv2.rectangle(image, (x0, y1 - 45), (x1, y1 - 15), 150.0, -1)
+    turn = cv2.getRotationMatrix2D((380.0, 235.0), angle_deg, 1.0)
+    image = cv2.warpAffine(image, turn, (720, 480), borderValue=110.0)
+    cx, cy = turn @ np.array([arm_x, y1 + 60.0, 1.0])
+    image[(np.hypot(cols - cx, rows - cy) < 90) | ((rows > cy) & (np.abs(cols - cx) < 90))] = 48.0
+    noisy = cv2.GaussianBlur(image, (0, 0), 1.0) + np.random.default_rng(3).normal(0, 1.5, image.shape)
+    grey = np.clip(noisy, 0, 255).astype(np.uint8)
+    screen = np.array([[x0, y0, 1], [x1 + 1, y0, 1], [x1 + 1, y1 + 1, 1], [x0, y1 + 1, 1]], np.float64)
+    return np.repeat(grey[:, :, None], 3, axis=2), screen @ turn.T
+
+
+@pytest.mark.parametrize("angle_deg", [0.0, 8.0, -15.0])
+@pytest.mark.parametrize("arm_x", [340.0, 420.0])
+def test_finds_the_screen_whose_end_the_arm_covers(arm_x: float, angle_deg: float) -> None:
+    # the screen's end shows only beside the arm, too little of it for an edge along that side: the
+    # quad ended at the bar's top edge (35-46 px short). The long sides' edges run on past it
+    image, screen = _phone_whose_end_the_arm_covers(arm_x, angle_deg)
+    detection = detect_screen(image)
+    assert detection.found
+    corners = np.asarray(detection.corners_px)
+    worst = min(float(np.abs(np.roll(corners, k, 0) - screen).max()) for k in range(4))
+    assert worst < 2.0, corners
+
+
+def _unit(vector: np.ndarray) -> np.ndarray:
+    return np.asarray(vector / np.linalg.norm(vector))
+
+
+@pytest.mark.parametrize("angle_deg", [0.0, 8.0, -15.0])
+def test_a_side_set_past_the_screens_end_is_moved_back_to_it(angle_deg: float) -> None:
+    # the side followed the arm's slanting edge: short of the screen's end under the arm at one
+    # corner, 4 px past it where the end shows at the other
+    image, screen = _phone_whose_end_the_arm_covers(arm_x=340.0, angle_deg=angle_deg)
+    top_left, top_right, bottom_right, bottom_left = screen
+    quad = np.array(
+        [
+            top_left,
+            top_right,
+            bottom_right + 4.0 * _unit(bottom_right - top_right),
+            bottom_left - 30.0 * _unit(bottom_left - top_left),
+        ]
+    )
+    assert np.abs(past_occluded_ends(_value_float(image), quad) - screen).max() < 1.5
+
+
+def test_a_screen_found_whole_is_not_moved_past_its_ends() -> None:
+    image, screen = _phone_whose_end_the_arm_covers(arm_x=1000.0, angle_deg=8.0)  # the arm out of view
+    assert np.abs(past_occluded_ends(_value_float(image), screen) - screen).max() < 0.5
 
 
 @pytest.mark.parametrize("lit_inside", [False, True])

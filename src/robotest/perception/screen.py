@@ -2010,6 +2010,164 @@ def _to_body(value_f: NDArray[np.float32], quad: Quad, image_area: float, config
     return refit[0] if polygon_area(refit[0]) >= 0.85 * polygon_area(extended) else extended
 
 
+EDGE_RUN_CONTRAST = 0.5  # of a side's screen-to-bezel contrast: where its edge still runs past a corner
+BEZEL_AS_SEEN = 25.0  # grey levels the bezel beyond an edge may lie off its level along the side
+MIN_LIT_EDGE = 15.0  # grey levels a lit screen lies over its bezel: a dark UI's faint edge is not traced
+RUN_END_BLUR = 2.0  # px short of the screen's end that an edge's run along it may end (its blur)
+END_BEFORE_CORNER = 6.0  # px before a corner that the edge beside it is followed from
+# px outward a side moved to a run's end is tried at, the nearest first
+_END_SHIFTS = sorted(np.arange(-RUN_END_BLUR, 6.01, 0.5), key=abs)
+_EDGE_DEPTHS = np.array([2.0, 3.0, 4.0, 5.0])  # px either side of an edge where its two levels are read
+
+
+def _levels_across(
+    value_f: NDArray[np.float32],
+    points: NDArray[np.float64],
+    tangent: NDArray[np.float64],
+    normal: NDArray[np.float64],
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Per point on an edge, the brightness just inside and just outside it (``normal`` outward)."""
+    offsets = np.concatenate([-_EDGE_DEPTHS[::-1], _EDGE_DEPTHS])
+    profiles = _sampled_profiles(value_f, points, tangent, normal, offsets, (-1.0, 0.0, 1.0))
+    half = len(_EDGE_DEPTHS)
+    return profiles[:, :half].mean(axis=1).astype(np.float64), profiles[:, half:].mean(axis=1).astype(
+        np.float64
+    )
+
+
+class _LitEdge(NamedTuple):
+    """A lit screen's edge against its bezel, along one side."""
+
+    tangent: NDArray[np.float64]
+    normal: NDArray[np.float64]  # outward
+    contrast: float  # grey levels the screen inside lies over the bezel outside
+    bezel: float
+
+
+def _outward(
+    a: NDArray[np.float64], b: NDArray[np.float64], centre: NDArray[np.float64]
+) -> NDArray[np.float64]:
+    tangent = (b - a) / float(np.linalg.norm(b - a))
+    normal = np.array([tangent[1], -tangent[0]])
+    return normal if float(np.dot((a + b) / 2 - centre, normal)) >= 0 else -normal
+
+
+def _lit_edge(
+    value_f: NDArray[np.float32],
+    start: NDArray[np.float64],
+    end: NDArray[np.float64],
+    centre: NDArray[np.float64],
+) -> _LitEdge | None:
+    """The side ``start``->``end`` as a lit screen's edge, if along most of it the screen inside stands
+    out from the bezel outside (None: a dark UI's faint edge, or the side is no edge)."""
+    tangent = (end - start) / float(np.linalg.norm(end - start))
+    normal = _outward(start, end, centre)
+    along = start[None, :] + np.linspace(0.1, 0.9, 24)[:, None] * (end - start)[None, :]
+    inside, outside = _levels_across(value_f, along, tangent, normal)
+    lit = inside - outside >= MIN_LIT_EDGE
+    if lit.sum() < 0.5 * len(lit):
+        return None
+    return _LitEdge(
+        tangent, normal, float(np.median((inside - outside)[lit])), float(np.median(outside[lit]))
+    )
+
+
+def _holds_edge(
+    value_f: NDArray[np.float32], points: NDArray[np.float64], edge: _LitEdge
+) -> NDArray[np.bool_]:
+    """Per point, whether ``edge`` runs through it: the screen inside stands out from the bezel outside."""
+    inside, outside = _levels_across(value_f, points, edge.tangent, edge.normal)
+    held = (inside - outside >= EDGE_RUN_CONTRAST * edge.contrast) & (
+        np.abs(outside - edge.bezel) <= BEZEL_AS_SEEN
+    )
+    return np.asarray(held, dtype=np.bool_)
+
+
+def _run_past(
+    value_f: NDArray[np.float32], corner: NDArray[np.float64], edge: _LitEdge, reach: float
+) -> float:
+    """Px past ``corner`` that ``edge`` goes on along its line, up to where it is broken for 3 px (not
+    by noise): negative where it ends before the corner (a corner set past the screen's end), 0 where
+    it is broken before the corner already (by the arm or a UI's dark bar: where it ends is not seen)."""
+    steps = np.arange(-END_BEFORE_CORNER, reach + 1e-6)
+    held = _holds_edge(value_f, corner[None, :] + steps[:, None] * edge.tangent[None, :], edge)
+    if held[:3].sum() < 2:
+        return 0.0
+    end, broken = float(steps[0]), 0
+    for step, on in zip(steps, held, strict=True):
+        if on:
+            end, broken = float(step), 0
+        elif (broken := broken + 1) >= 3:
+            break
+    return end
+
+
+def past_occluded_ends(value_f: NDArray[np.float32], quad: Quad) -> Quad:
+    """``quad`` with each side the arm or a UI's bar cut short moved out to where the screen ends: the
+    two sides beside it are a lit screen's edges, and one runs on past its corner (the other may end
+    under the arm, or a little before its corner where that was set past the screen's end). The side
+    moves to both edges' ends at least, along the line that the edge runs along most of those through
+    an end: as the side was, as the opposite side is, or through both."""
+    out = quad.copy()
+    centre = quad.mean(axis=0)
+    for i in range(4):
+        j, before, after = (i + 1) % 4, (i + 3) % 4, (i + 2) % 4
+        a, b = out[i], out[j]
+        edge_a = _lit_edge(value_f, out[before], a, centre)
+        edge_b = _lit_edge(value_f, out[after], b, centre)
+        if edge_a is None or edge_b is None:
+            continue
+        edges = (edge_a, edge_b)
+        runs = [
+            _run_past(value_f, corner, edge, 0.5 * float(np.linalg.norm(corner - start)))
+            for corner, edge, start in ((a, edges[0], out[before]), (b, edges[1], out[after]))
+        ]
+        if max(runs) < 4.0:
+            continue
+        ends = (a + runs[0] * edges[0].tangent, b + runs[1] * edges[1].tangent)
+        side = _LitEdge(
+            (b - a) / float(np.linalg.norm(b - a)),
+            _outward(a, b, centre),
+            float(np.mean([e.contrast for e in edges])),
+            float(np.mean([e.bezel for e in edges])),
+        )
+        opposite = out[before] - out[after]
+        # not the side itself again, through a corner where its edge ends
+        lines = [
+            (end, d)
+            for end, run in zip(ends, runs, strict=True)
+            for d in ((b - a, opposite) if abs(run) >= 1.0 else (opposite,))
+        ]
+        best: tuple[int, NDArray[np.float64], NDArray[np.float64]] | None = None
+        # a run ends a blur short of the screen's end: each line is tried a few px either way
+        for (through, direction), shift in itertools.product(
+            [*lines, (ends[0], ends[1] - ends[0])], _END_SHIFTS
+        ):
+            moved = through + shift * side.normal
+            new_a = _line_intersection(out[before], a, moved, moved + direction)
+            new_b = _line_intersection(out[after], b, moved, moved + direction)
+            if (
+                new_a is None
+                or new_b is None
+                or float(np.dot(new_a - a, edges[0].tangent)) < runs[0] - RUN_END_BLUR
+                or float(np.dot(new_b - b, edges[1].tangent)) < runs[1] - RUN_END_BLUR
+            ):
+                continue
+            along = new_a[None, :] + np.linspace(0.1, 0.9, 24)[:, None] * (new_b - new_a)[None, :]
+            support = int(_holds_edge(value_f, along, side).sum())
+            if best is None or support > best[0]:
+                best = (support, new_a, new_b)
+        if best is not None:
+            out[i], out[j] = best[1], best[2]
+    return out
+
+
+def _ended(value_f: NDArray[np.float32], quad: Quad, image_area: float, config: ScreenConfig) -> Quad:
+    """``quad`` with the sides cut short moved out (:func:`past_occluded_ends`) if that is a screen."""
+    ended = past_occluded_ends(value_f, quad)
+    return ended if _plausible(ended, image_area, config) else quad
+
+
 UNLIT_GLASS = 6.0  # grey levels under the housing: unlit glass is black, a dark UI's background is not
 
 
@@ -2216,7 +2374,7 @@ def detect_screen(
                 and not _desk_between(v_small, edges_small, quad * scale, best_quad * scale)
             ):
                 best_total, best_evidence, best_quad = total, evidence, quad
-        best_quad = _to_body(value_f, best_quad, image_area, config)
+        best_quad = _ended(value_f, _to_body(value_f, best_quad, image_area, config), image_area, config)
         # sub-pixel, and the sides' exact angles (the bezel search tries them in 1-degree steps): the
         # strongest edge right at each side (the outline is further out than this)
         for _ in range(2):
@@ -2226,7 +2384,10 @@ def detect_screen(
             best_quad = refined[0]
         settled = (best_total, best_quad)
     elif settled is not None:
-        settled = (settled[0], _to_body(value_f, settled[1], image_area, config))
+        settled = (
+            settled[0],
+            _ended(value_f, _to_body(value_f, settled[1], image_area, config), image_area, config),
+        )
         if not _plausible(settled[1], image_area, config):
             settled = None  # no screen has that shape (the arm cut a corner off): none is found
     if settled is None:
