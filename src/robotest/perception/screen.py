@@ -2018,6 +2018,11 @@ END_BEFORE_CORNER = 6.0  # px before a corner that the edge beside it is followe
 # px outward a side moved to a run's end is tried at, the nearest first
 _END_SHIFTS = sorted(np.arange(-RUN_END_BLUR, 6.01, 0.5), key=abs)
 _EDGE_DEPTHS = np.array([2.0, 3.0, 4.0, 5.0])  # px either side of an edge where its two levels are read
+_ALONG_SIDE = np.linspace(0.1, 0.9, 24)  # where along a side its edge is read (clear of the corners)
+
+
+def _points_along(a: NDArray[np.float64], b: NDArray[np.float64]) -> NDArray[np.float64]:
+    return a[None, :] + _ALONG_SIDE[:, None] * (b - a)[None, :]
 
 
 def _levels_across(
@@ -2029,10 +2034,8 @@ def _levels_across(
     """Per point on an edge, the brightness just inside and just outside it (``normal`` outward)."""
     offsets = np.concatenate([-_EDGE_DEPTHS[::-1], _EDGE_DEPTHS])
     profiles = _sampled_profiles(value_f, points, tangent, normal, offsets, (-1.0, 0.0, 1.0))
-    half = len(_EDGE_DEPTHS)
-    return profiles[:, :half].mean(axis=1).astype(np.float64), profiles[:, half:].mean(axis=1).astype(
-        np.float64
-    )
+    inside, outside = np.split(profiles.astype(np.float64), 2, axis=1)
+    return inside.mean(axis=1), outside.mean(axis=1)
 
 
 class _LitEdge(NamedTuple):
@@ -2062,8 +2065,7 @@ def _lit_edge(
     out from the bezel outside (None: a dark UI's faint edge, or the side is no edge)."""
     tangent = (end - start) / float(np.linalg.norm(end - start))
     normal = _outward(start, end, centre)
-    along = start[None, :] + np.linspace(0.1, 0.9, 24)[:, None] * (end - start)[None, :]
-    inside, outside = _levels_across(value_f, along, tangent, normal)
+    inside, outside = _levels_across(value_f, _points_along(start, end), tangent, normal)
     lit = inside - outside >= MIN_LIT_EDGE
     if lit.sum() < 0.5 * len(lit):
         return None
@@ -2153,8 +2155,7 @@ def past_occluded_ends(value_f: NDArray[np.float32], quad: Quad) -> Quad:
                 or float(np.dot(new_b - b, edges[1].tangent)) < runs[1] - RUN_END_BLUR
             ):
                 continue
-            along = new_a[None, :] + np.linspace(0.1, 0.9, 24)[:, None] * (new_b - new_a)[None, :]
-            support = int(_holds_edge(value_f, along, side).sum())
+            support = int(_holds_edge(value_f, _points_along(new_a, new_b), side).sum())
             if best is None or support > best[0]:
                 best = (support, new_a, new_b)
         if best is not None:
