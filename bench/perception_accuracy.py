@@ -28,8 +28,10 @@ How the truth is turned into what a camera can see (simulator truth, evaluation 
   containment rule are reported as diagnostics.
 - OCR words: a truth text counts only where the renderer actually inks it (the view is drawn again
   with its text drawing recorded) and that ink stands out from the pixels around it in the emitted
-  image (not covered by a bar drawn over it, not in a cutout), less than half of it under the arm,
-  and it is legible: its ink (ascender to descender) is at least LEGIBLE_INK_PX tall in the
+  image (not covered by a bar drawn over it, not in a cutout), each word on its own: a word whose
+  letters are not all in view (one under the arm, in a cutout or a rounded corner, behind the
+  housing: more than WORD_HIDDEN_FRACTION of its ink) is read by no camera and is left out, and it
+  is legible: its text's ink (ascender to descender) is at least LEGIBLE_INK_PX tall in the
   undistorted photo. Recall over all drawn words and over every truth word are reported beside it.
 
     python bench/perception_accuracy.py [--photos 200] [--pairs 60] [--seed 0] [--screen-only]
@@ -85,6 +87,9 @@ APPS = ("banking", "city", "diet", "hmi", "music", "notes", "settings", "shoppin
 DEVICES = ("hmi-7in-framed", "hmi-7in", "phone-notch", "phone-punch-hole", "phone-regular")
 FAILURE_PX = 10.0  # a detection whose worst corner is further off than this counts as a failure
 HIDDEN_FRACTION = 0.5  # a truth widget with at least this share of its box under the arm is not seen
+# a word with more than this share of its ink hidden has a letter no camera sees (the rest is the
+# arm mask's and the cutout's anti-aliased edge)
+WORD_HIDDEN_FRACTION = 0.03
 SETTLE_LIMIT_NS = 10_000_000_000  # a tapped app still changing after this (frozen) is photographed as is
 LEGIBLE_INK_PX = 8.0  # text whose ink (ascender to descender) is shorter than this in the photo
 _WORD = re.compile(r"[A-Za-z0-9]+")
@@ -205,15 +210,19 @@ class TruthItem:
     view: ScreenBox  # the simulator's view box (includes invisible padding)
     arm_covered: float  # share of its box under the arm
     ink_px: float  # height of its text's ink in the undistorted photo (0 without text)
-    text_seen: bool  # its text is drawn, not covered (by a bar, a cutout, the arm)
+    # per word of words_of(text): its ink is drawn and stands out, and none of its letters is hidden
+    # (under the arm, in a cutout or a rounded corner, behind the housing)
+    words_seen: tuple[bool, ...]
 
     @property
     def seen(self) -> bool:
         return self.arm_covered < HIDDEN_FRACTION
 
-    @property
-    def legible(self) -> bool:
-        return self.text_seen and self.ink_px >= LEGIBLE_INK_PX
+    def seen_words(self) -> list[str]:
+        return [w for w, seen in zip(words_of(self.text), self.words_seen, strict=True) if seen]
+
+    def legible_words(self) -> list[str]:
+        return self.seen_words() if self.ink_px >= LEGIBLE_INK_PX else []
 
 
 def _to_photo(truth: StationTruth, points: np.ndarray) -> np.ndarray:
@@ -221,10 +230,12 @@ def _to_photo(truth: StationTruth, points: np.ndarray) -> np.ndarray:
     return np.asarray(pts[:, :2] / pts[:, 2:], dtype=np.float64)
 
 
-def text_ink(kind: str, text: str, box: tuple[int, int, int, int], size: tuple[int, int]) -> np.ndarray:
-    """Panel pixels the simulator's renderer inks for a widget's own text (its subtitle, icon and
-    fill left out): the view is drawn again with text drawing recorded, then only that text is
-    drawn into a mask."""
+def word_inks(
+    kind: str, text: str, box: tuple[int, int, int, int], size: tuple[int, int]
+) -> list[tuple[str, np.ndarray]]:
+    """Per word of ``words_of(text)``, the panel pixels the simulator's renderer inks for it (the
+    widget's subtitle, icon and fill left out): the view is drawn again with text drawing recorded,
+    then only that text is drawn into masks; [] where the renderer draws no text for the view."""
     calls: list[tuple[tuple[int, int], int, int, str]] = []
 
     def record(
@@ -250,10 +261,32 @@ def text_ink(kind: str, text: str, box: tuple[int, int, int, int], size: tuple[i
         pass  # a kind the renderer draws no text for
     finally:
         render.put_text = original
-    mask = np.zeros((h, w, 3), np.uint8)
-    for org, sz, weight, align in calls[:1]:
-        original(mask, text, org, (255, 255, 255), sz, weight=weight, align=align)
-    return np.asarray(mask[:, :, 0] > 127)
+    if not calls:
+        return []
+    org, sz, weight, align = calls[0]
+
+    def drawn(shown: str, at: tuple[int, int], how: str) -> np.ndarray:
+        mask = np.zeros((h, w, 3), np.uint8)
+        original(mask, shown, at, (255, 255, 255), sz, weight=weight, align=how)
+        return np.asarray(mask[:, :, 0] > 127)
+
+    ink = drawn(text, org, align)
+    if not ink.any():
+        return []
+    # a word's ink is what its prefix adds to the prefix before it, both drawn left-aligned where
+    # the whole text starts (found from where the text inks when drawn left-aligned at x = 0)
+    start = int(np.nonzero(ink.any(axis=0))[0][0]) - int(
+        np.nonzero(drawn(text, (0, org[1]), "left").any(axis=0))[0][0]
+    )
+    inks = []
+    for match in _WORD.finditer(text):
+        before = (
+            drawn(text[: match.start()], (start, org[1]), "left") if match.start() else np.zeros_like(ink)
+        )
+        inks.append(
+            (match.group().lower(), drawn(text[: match.end()], (start, org[1]), "left") & ~before & ink)
+        )
+    return inks
 
 
 def ink_shown(panel: np.ndarray, ink: np.ndarray) -> bool:
@@ -374,6 +407,18 @@ def truth_items(sample: Sample) -> list[TruthItem]:
             min(1.0, (y1 - top) / vh),
         )
 
+    in_view = np.zeros((h, w), bool)
+    in_view[top : h - bottom, left : w - right] = True
+    in_view &= shown
+
+    def hidden_share(ink: np.ndarray) -> float:
+        """Share of ``ink`` no camera sees: under the arm, or off the screen's visible area."""
+        rows, cols = np.nonzero(ink)
+        pts = _to_photo(truth, np.column_stack([cols, rows]).astype(np.float64) + 0.5)
+        xi = np.clip(np.round(pts[:, 0]).astype(int), 0, mw - 1)
+        yi = np.clip(np.round(pts[:, 1]).astype(int), 0, mh - 1)
+        return float((sample.arm_mask[yi, xi] | ~in_view[rows, cols]).mean())
+
     out = []
     views = [tw.box_px for tw in truth.panel.widgets]
     for tw in truth.panel.widgets:
@@ -394,19 +439,16 @@ def truth_items(sample: Sample) -> list[TruthItem]:
         yi = np.clip(np.round(pts[:, 1]).astype(int), 0, mh - 1)
         covered = float(sample.arm_mask[yi, xi].mean())
         ink_height = 0.0
-        text_seen = False
-        if words_of(tw.text):
-            ink = text_ink(tw.kind, tw.text, tw.box_px, (w, h))
+        words_seen = [False] * len(words_of(tw.text))
+        inks = word_inks(tw.kind, tw.text, tw.box_px, (w, h)) if words_seen else []
+        ink = np.any([m for _, m in inks], axis=0) if inks else None
+        if ink is not None and ink_shown(sample.panel_image, ink):
             rows, cols = np.nonzero(ink)
-            if len(rows) and ink_shown(sample.panel_image, ink):
-                cx = float(cols.mean())
-                ends = _to_photo(truth, np.array([[cx, rows.min()], [cx, rows.max() + 1.0]]))
-                ink_height = float(np.linalg.norm(ends[1] - ends[0]))
-                ink_pts = _to_photo(truth, np.column_stack([cols, rows]).astype(np.float64) + 0.5)
-                xi = np.clip(np.round(ink_pts[:, 0]).astype(int), 0, mw - 1)
-                yi = np.clip(np.round(ink_pts[:, 1]).astype(int), 0, mh - 1)
-                text_seen = float(sample.arm_mask[yi, xi].mean()) < HIDDEN_FRACTION
-        out.append(TruthItem(tw.kind, tw.text, box, view, covered, ink_height, text_seen))
+            cx = float(cols.mean())
+            ends = _to_photo(truth, np.array([[cx, rows.min()], [cx, rows.max() + 1.0]]))
+            ink_height = float(np.linalg.norm(ends[1] - ends[0]))
+            words_seen = [bool(m.any()) and hidden_share(m) <= WORD_HIDDEN_FRACTION for _, m in inks]
+        out.append(TruthItem(tw.kind, tw.text, box, view, covered, ink_height, tuple(words_seen)))
     return out
 
 
@@ -510,8 +552,8 @@ def evaluate_photos(
         seen = [it for it in items if it.seen]
         n_truth += len(seen)
         word_sets = {
-            "legible": [w for it in items if it.legible for w in words_of(it.text)],
-            "seen": [w for it in items if it.text_seen for w in words_of(it.text)],
+            "legible": [w for it in items for w in it.legible_words()],
+            "seen": [w for it in items for w in it.seen_words()],
         }
         for key, ws in word_sets.items():
             words[key][1] += len(ws)
@@ -549,10 +591,10 @@ def evaluate_photos(
         cm_truth += sum(any(content_match(p, it.view) for p in predicted) for it in seen)
         read = {w for line in extraction.lines for w in words_of(line.text)}
         for it in items:
-            if it.text_seen:
+            ws = it.seen_words()
+            if ws:
                 band = _height_band(it.ink_px)
                 hits, total = by_height.get(band, (0, 0))
-                ws = words_of(it.text)
                 by_height[band] = (hits + sum(w in read for w in ws), total + len(ws))
         for key, ws in word_sets.items():
             words[key][0] += sum(w in read for w in ws)
@@ -644,7 +686,9 @@ def evaluate_photos(
             "recall_seen_words": ratio(words["seen"][0], words["seen"][1]),
             "recall_all_words": ratio(words_found_all, words_total_all),
             "definition": "a word counts when the renderer inks it, the ink stands out in the emitted "
-            "image and is not half under the arm, and it is legible: its ink (ascender to descender) is "
+            f"image, all its letters are in view (<= {WORD_HIDDEN_FRACTION:.0%} of its ink under the arm, "
+            "in a cutout or a rounded corner, or behind the housing), and it is legible: its text's ink "
+            "(ascender to descender) is "
             f">= {LEGIBLE_INK_PX:g} px tall in the undistorted photo; 'seen' = inked and visible at any "
             "size; words of failed detections count as missed; case-insensitive alphanumeric tokens",
             "recall_by_ink_height_px": {

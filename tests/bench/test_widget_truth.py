@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import sys
 from pathlib import Path
 
@@ -11,7 +12,7 @@ import numpy as np
 from robotest.geometry import ScreenBox
 
 sys.path.insert(0, str(Path(__file__).parents[2] / "bench"))
-from perception_accuracy import drawn_box, one_to_one_matches, truth_rectified
+from perception_accuracy import drawn_box, one_to_one_matches, truth_rectified, word_inks
 
 PAGE, BAR, INK = (250, 250, 250), (181, 81, 63), (255, 255, 255)
 
@@ -91,3 +92,24 @@ def test_matching_pairs_each_prediction_with_at_most_one_truth_best_overlap_firs
     ]
     assert sorted(one_to_one_matches(predicted, truths, 0.5)) == [(0, 0), (3, 1)]
     assert one_to_one_matches(predicted[2:3], truths, 0.5) == []
+
+
+def test_each_word_of_a_centred_label_is_its_own_ink_left_to_right() -> None:
+    box = (40, 100, 360, 160)
+    inks = word_inks("button", "Log in now", box, (400, 300))
+    assert [w for w, _ in inks] == ["log", "in", "now"]
+    spans = []
+    for _, ink in inks:
+        rows, cols = np.nonzero(ink)
+        assert len(cols) > 20 and box[1] <= rows.min() and rows.max() < box[3]
+        spans.append((cols.min(), cols.max()))
+    assert all(a[1] < b[0] for a, b in itertools.pairwise(spans))  # apart, in reading order
+    # where the renderer centres the label: the words together sit in the middle of the button
+    middle = (spans[0][0] + spans[-1][1]) / 2
+    assert abs(middle - (box[0] + box[2]) / 2) <= 3
+    ((_, whole),) = word_inks("button", "Lognow", box, (400, 300))
+    assert abs((np.nonzero(whole)[1].min() + np.nonzero(whole)[1].max()) / 2 - 200) <= 3
+
+
+def test_a_view_the_renderer_draws_no_text_for_has_no_word_ink() -> None:
+    assert word_inks("button", "", (40, 100, 360, 160), (400, 300)) == []
