@@ -892,5 +892,29 @@ def test_config_is_validated() -> None:
         WidgetConfig(nest_threshold=0.0)
     with pytest.raises(PerceptionError, match="min_contrast"):
         WidgetConfig(min_contrast=-1.0)
+    with pytest.raises(PerceptionError, match="min_widget_contrast"):
+        WidgetConfig(min_contrast=30.0, min_widget_contrast=20.0)  # a widget less than its pieces
     with pytest.raises(PerceptionError, match="remembered_frames"):
         WidgetConfig(remembered_frames=0)
+
+
+def test_a_widget_with_nothing_read_is_kept_only_if_it_stands_out_of_its_surround() -> None:
+    # a dark page with two cards of one size, 30 grey levels over the page (the shading of a card, a
+    # stretch of the arm: under min_widget_contrast) and 60 over it, and a text field's outline 30
+    # over it (faint by design)
+    grey = np.full((960, 440), 40.0)
+    grey[200:260, 60:160] = 70
+    grey[400:460, 60:160] = 100
+    cv2.rectangle(grey, (40, 600), (400, 650), 70, 2)
+    noisy = grey + np.random.default_rng(1).normal(0, 2.0, grey.shape)
+    blurred = cv2.GaussianBlur(np.clip(noisy, 0, 255), (0, 0), 1.0)
+    screen = np.asarray(cv2.cvtColor(blurred.astype(np.uint8), cv2.COLOR_GRAY2BGR), np.uint8)
+    widgets = WidgetExtractor(TextReader(backend=ScriptedBackend())).extract(screen).widgets
+    tops = sorted(round(w.box.y0 * 960) for w in widgets)
+    assert not any(190 <= y <= 210 for y in tops)  # the faint card
+    assert any(390 <= y <= 410 for y in tops)  # the one that stands out
+    assert [w.kind for w in widgets if 590 <= w.box.y0 * 960 <= 610] == [WidgetKind.INPUT]
+    # with the bar lowered to the pieces' own, the faint card is a widget
+    lowered = WidgetConfig(min_contrast=24.0, min_widget_contrast=24.0)
+    widgets = WidgetExtractor(TextReader(backend=ScriptedBackend()), lowered).extract(screen).widgets
+    assert any(190 <= w.box.y0 * 960 <= 210 for w in widgets)

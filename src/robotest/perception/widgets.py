@@ -38,10 +38,16 @@ class WidgetConfig:
     # is noise (the camera's grain, a speck on the arm): too small to tap or to tell, unless it stands
     # out of a plain surround by far (an app bar's dot of an icon, see _is_dot)
     min_widget_fraction: float = 0.022
-    # grey levels by which some of a widget with no text read stands out of its surround (see
-    # _is_faint): UI outlines and fills stand out by far more; on the accuracy bench's photos no widget
-    # is lost below 30, and the camera's noise and shading (what this drops) stay under it
+    # grey levels by which some of a piece the edge detector boxed, with no text read, stands out of
+    # its surround (see _is_faint): UI outlines and fills stand out by far more; on the accuracy
+    # bench's photos no widget is lost below 30, and the camera's noise and shading stay under it
     min_contrast: float = 24.0
+    # grey levels by which a widget with no text read, as finally boxed, stands out of its surround
+    # somewhere (see _is_faint); its pieces need only min_contrast (a dim subtitle joins its row). On
+    # the accuracy bench's photos (two seeds, 4285 predictions) 36 drops 68 false widgets and 2 true
+    # ones: specks of grain, the shading of a card, a stretch of the arm. A text field is exempt: its
+    # outline is faint by design.
+    min_widget_contrast: float = 36.0
     closing_px: int = 5
     container_fraction: float = 0.08  # parents larger than this keep their children as widgets
     reocr_changed_fraction: float = 0.45  # beyond this share of changed cells, re-read the whole screen
@@ -60,8 +66,11 @@ class WidgetConfig:
             raise PerceptionError(
                 "WidgetConfig: min_side_fraction and min_widget_fraction in [0, 0.5), closing_px >= 1"
             )
-        if not 0 <= self.min_contrast <= 255:
-            raise PerceptionError(f"WidgetConfig.min_contrast must be in 0..255, got {self.min_contrast}")
+        if not 0 <= self.min_contrast <= self.min_widget_contrast <= 255:
+            raise PerceptionError(
+                "WidgetConfig: 0 <= min_contrast <= min_widget_contrast <= 255, got "
+                f"{self.min_contrast} and {self.min_widget_contrast}"
+            )
         if not 0 < self.reocr_changed_fraction <= 1:
             raise PerceptionError("WidgetConfig.reocr_changed_fraction must be in (0, 1]")
         if self.remembered_frames < 1:
@@ -362,7 +371,7 @@ def _is_dot(grey: NDArray[np.uint8], box: ScreenBox, min_contrast: float) -> boo
     icon) tells by its contrast: it stands out of a plain surround by three times what a widget
     must (grain and shading stand out by less than once that)."""
     h, w = grey.shape
-    x0, y0, x1, y1 = int(box.x0 * w), int(box.y0 * h), int(np.ceil(box.x1 * w)), int(np.ceil(box.y1 * h))
+    x0, y0, x1, y1 = _pixels(box, (w, h))
     if y1 <= y0 or x1 <= x0:
         return False
     ring = _surround(grey, (x0, y0, x1, y1), 3, 8).astype(np.float64)
@@ -980,6 +989,12 @@ def _fraction(box: Box, size: tuple[int, int]) -> ScreenBox:
     return ScreenBox(max(0.0, x0 / w), max(0.0, y0 / h), min(1.0, x1 / w), min(1.0, y1 / h))
 
 
+def _pixels(box: ScreenBox, size: tuple[int, int]) -> Box:
+    """``box`` in px of a screen ``size`` (width, height) px, rounded outwards."""
+    w, h = size
+    return int(box.x0 * w), int(box.y0 * h), int(np.ceil(box.x1 * w)), int(np.ceil(box.y1 * h))
+
+
 def _unread_line(box: ScreenBox, screen_aspect: float) -> bool:
     """A box shaped like a short line of text: 2 to 12 times as wide as tall (a slider's track is
     longer), under 4 % of the screen's height."""
@@ -1193,7 +1208,7 @@ def list_row_extent(grey: NDArray[np.uint8], box: ScreenBox) -> ScreenBox:
     the box with gaps under ``ROW_LINE_GAP`` of its height (the next row lies further), then right
     of it with gaps under its height (between words). A line across the row (a divider) is no ink."""
     h, w = grey.shape
-    x0, y0, x1, y1 = int(box.x0 * w), int(box.y0 * h), int(np.ceil(box.x1 * w)), int(np.ceil(box.y1 * h))
+    x0, y0, x1, y1 = _pixels(box, (w, h))
     height = y1 - y0
     if height < 2 or w - x0 < 3:
         return box
@@ -1411,11 +1426,17 @@ class WidgetExtractor:
                 (k, list_row_extent(smooth, b) if k is WidgetKind.LIST else b, t, c) for k, b, t, c in found
             ]
         smallest = self.config.min_widget_fraction * min(w, h)
-        found = [
-            f
-            for f in found
-            if f[2] or max(f[1].width * w, f[1].height * h) >= smallest or _is_dot(grey, f[1], contrast)
-        ]
+
+        def reported(kind: WidgetKind, box: ScreenBox, text: str) -> bool:
+            """A widget read as text, or one large enough to tap that stands out (a text field's
+            outline is faint by design)."""
+            if text:
+                return True
+            tappable = max(box.width * w, box.height * h) >= smallest or _is_dot(grey, box, contrast)
+            faint = _is_faint(grey, _pixels(box, (w, h)), self.config.min_widget_contrast)
+            return tappable and (kind is WidgetKind.INPUT or not faint)
+
+        found = [f for f in found if reported(f[0], f[1], f[2])]
         found.sort(key=lambda f: (round(f[1].y0, 3), f[1].x0))
         previous = base[0].extraction.widgets if base is not None else ()
         result = Extraction(assign_ids(found, previous), tuple(lines), fraction)
