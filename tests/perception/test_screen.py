@@ -15,7 +15,9 @@ from robotest.perception.screen import (
     ScreenConfig,
     ScreenTracker,
     _completed,
+    _out_to_panel_edge,
     _outline_quads,
+    _panel_edge_fit,
     _value_float,
     camera_cutout_at_top,
     camera_to_screen,
@@ -223,6 +225,45 @@ def test_detects_simulated_screens_that_once_failed(app: str, dut: str, theme: T
     corners = np.asarray(detection.corners_px)
     worst = min(float(np.linalg.norm(np.roll(corners, k, 0) - visible, axis=1).max()) for k in range(4))
     assert worst < 3.0, (corners, visible)
+
+
+def _turned_rectangle(centre: tuple[float, float], size: tuple[float, float], deg: float) -> np.ndarray:
+    t = math.radians(deg)
+    w, h = size
+    corners = np.array([[-w / 2, -h / 2], [w / 2, -h / 2], [w / 2, h / 2], [-w / 2, h / 2]])
+    return np.asarray(corners @ np.array([[math.cos(t), math.sin(t)], [-math.sin(t), math.cos(t)]]) + centre)
+
+
+def _dark_ui_in_its_body(turn_deg: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """A photo of a dark UI as dark as its bezel (drawn at 4x and averaged down), and its body's
+    outline, its panel's edge and the UI's own boundary: the panel's edge shows only as the faint line
+    of its unlit border, 20 px inside the outline and turned ``turn_deg`` against it (the outline is
+    at another depth, rounded at its corners); the UI's boundary lies 7 px further in, along it."""
+    k = 4
+    image = np.full((480 * k, 640 * k), 120.0, np.float32)
+    body = _turned_rectangle((320, 240), (440, 270), 10.0)
+    panel = _turned_rectangle((320, 240), (400, 230), 10.0 + turn_deg)
+    ui = _turned_rectangle((320, 240), (386, 216), 10.0 + turn_deg)
+    cv2.fillPoly(image, [np.round(body * k).astype(np.int32)], 32.0)
+    cv2.polylines(image, [np.round(panel * k).astype(np.int32)], True, 26.0, k)
+    cv2.fillPoly(image, [np.round(ui * k).astype(np.int32)], 60.0)
+    small = cv2.resize(image, (640, 480), interpolation=cv2.INTER_AREA)
+    noisy = cv2.GaussianBlur(small, (0, 0), 0.8) + np.random.default_rng(0).normal(0, 1.0, small.shape)
+    grey = np.clip(noisy, 0, 255).astype(np.uint8)
+    return np.repeat(grey[:, :, None], 3, axis=2), body, panel, ui
+
+
+@pytest.mark.parametrize("turn_deg", [0.0, 0.8, -0.8])
+def test_a_dark_ui_s_boundary_is_moved_out_to_its_panel_s_edge_turned_against_the_outline(
+    turn_deg: float,
+) -> None:
+    image, body, panel, ui = _dark_ui_in_its_body(turn_deg)
+    value = _value_float(image)
+    moved = _out_to_panel_edge(value, ui, [body], 640.0 * 480.0, ScreenConfig())
+    worst = min(float(np.linalg.norm(np.roll(moved, k, 0) - panel, axis=1).max()) for k in range(4))
+    assert worst < 1.5
+    if turn_deg:  # looked for along the outline only, the turned line smears over px: not seen
+        assert _panel_edge_fit(value, body, ui, ScreenConfig().side_samples) is None
 
 
 @pytest.mark.parametrize(

@@ -1302,6 +1302,9 @@ HOUSING_WIDTHS = (1.6, 3.0)  # a housing's bezel, in bezel widths: a side within
 _PANEL_LINE_RIM = 6.0  # px inside a body's outline that its blurred edge spans
 _PANEL_LINES_PER_SIDE = 5  # the outermost lines per side that are combined
 _LINE_TILTS = np.tan(np.radians(np.linspace(-1.0, 1.0, 21)))  # of a panel's edge against its outline
+# the most a side of the screen found so far may turn off the body's outline for the panel's edge to be
+# looked for along it (the panel's edge is searched over tilts this large against the outline)
+PANEL_ALONG_MAX = float(np.tan(np.radians(1.0)))
 
 
 class _PanelEdge(NamedTuple):
@@ -1382,7 +1385,7 @@ def panel_edge_quad(
 
 
 def _panel_edge_fit(
-    value_f: NDArray[np.float32], body: Quad, current: Quad | None, samples: int
+    value_f: NDArray[np.float32], body: Quad, current: Quad | None, samples: int, along_current: bool = False
 ) -> tuple[Quad, int] | None:
     """The screen in a device ``body`` told by the panel's own edge. Between the bezel and the
     screen's light runs the glass over the panel's unlit border: a thin line a level or two darker
@@ -1392,13 +1395,16 @@ def _panel_edge_fit(
     further in pass for the screen's. The edge must show on three or four sides at widths that agree
     (``PANEL_LINE_AGREE``). A side without it keeps ``current``'s side (the screen found so far)
     where that lies a housing's width inside the outline (``HOUSING_WIDTHS``) or unlit glass lies
-    between the two, else lies as far in as the others. Returns the quad and how many sides show the
-    edge; None if fewer than three."""
+    between the two, else lies as far in as the others. ``along_current``: the edge is looked for
+    along ``current``'s sides (where they turn at most ``PANEL_ALONG_MAX`` off the outline), not the
+    outline's. Returns the quad and how many sides show the edge; None if fewer than three."""
     size = math.sqrt(abs(polygon_area(body)))
     limit = 0.2 * size
     rel = np.arange(-limit - 4.0, 4.0, 0.5)
+    kept = body if current is None else _in_order_of(current, body)
     scans: list[_SideScan] = []
     outlines: list[_Line] = []
+    alongs: list[_Line] = []
     options: list[list[_PanelEdge | None]] = []
     profiles: list[NDArray[np.float64]] = []
     for i in range(4):
@@ -1407,9 +1413,18 @@ def _panel_edge_fit(
         if not near:
             return None
         outline = max(near, key=lambda ln: ln.strength)
+        along = outline
+        if current is not None and along_current:
+            # the panel's edge runs along the screen found so far (its sides lie on the UI's, square
+            # to the screen); the body's outline, at another depth and rounded at its corners, may
+            # run a degree off it, which smears a faint line over px along a long side
+            slope = _slope_in(scan, kept[i], kept[(i + 1) % 4])
+            if abs(slope - outline.slope) <= PANEL_ALONG_MAX:
+                along = _Line(outline.offset, slope, outline.strength, outline.polarity)
         scans.append(scan)
         outlines.append(outline)
-        profiles.append(_outline_aligned_profile(scan, outline, rel))
+        alongs.append(along)
+        profiles.append(_outline_aligned_profile(scan, along, rel))
         # a panel that is off steps down from its bezel too: a step marks the edge of a screen
         # found lit (``current``), not of a dark slab
         edges = [e for e in _panel_edges(profiles[-1], rel, limit) if current is not None or not e.step]
@@ -1429,10 +1444,7 @@ def _panel_edge_fit(
     chosen = best[1]
     seen = [e for e in chosen if e is not None]
     typical = float(np.median([e.width for e in seen]))
-    if current is None:
-        kept, insets = body, np.zeros(4)
-    else:
-        kept, insets = _in_order_of(current, body), _insets(body, current) * size
+    insets = np.zeros(4) if current is None else _insets(body, current) * size
     low, high = HOUSING_WIDTHS
     unlit_under = min(float(np.median([e.inside for e in seen])), float(np.median([e.outside for e in seen])))
     fits = []
@@ -1443,7 +1455,7 @@ def _panel_edge_fit(
         ):
             p, q = kept[i], kept[(i + 1) % 4]
         else:
-            o = outlines[i]
+            o = outlines[i] if edge_seen is None else alongs[i]
             width = typical if edge_seen is None else edge_seen.width
             edge = _Line(o.offset - width, o.slope, o.strength, 1)
             if edge_seen is not None:
@@ -1484,10 +1496,16 @@ def _unlit_between(
     return band.size >= 4 and float(np.median(band)) < under - PANEL_STEP_DEPTH
 
 
+def _slope_in(scan: _SideScan, p: NDArray[np.float64], q: NDArray[np.float64]) -> float:
+    """The slope of the line through ``p`` and ``q`` in ``scan``'s frame (offset per along-side px)."""
+    (up, op), (uq, oq) = (((x - scan.base) @ scan.tangent, (x - scan.base) @ scan.normal) for x in (p, q))
+    return float((oq - op) / (uq - up)) if abs(uq - up) > 1e-9 else 0.0
+
+
 def _tilted_to_edge(scan: _SideScan, edge: _Line, step: bool) -> _Line:
-    """``edge`` (at a panel edge found parallel to the outline) turned and moved to where the line
-    lies darkest, or the ``step`` is steepest: the panel's edge is at another depth than the body's
-    outline, so perspective may tilt the two apart a little."""
+    """``edge`` (at a panel edge found parallel to the outline, or to a side found) turned and moved to
+    where the line lies darkest, or the ``step`` is steepest: the panel's edge is at another depth than
+    the body's outline, so perspective may tilt the two apart a little."""
     rel = np.arange(-8.0, 6.01, 0.25)
     near = np.flatnonzero(np.abs(rel) <= 2.0)
     tried: list[tuple[float, float, float, NDArray[np.float64]]] = []  # contrast, offset, slope, profile
@@ -1531,7 +1549,14 @@ def _out_to_panel_edge(
     if not holding:
         return quad
     body = min(holding, key=lambda b: abs(polygon_area(b)))
-    fit = _panel_edge_fit(value_f, body, quad, config.side_samples)
+    # the panel's edge looked for along the body's outline, and along the screen found so far: the
+    # fit that shows it on more sides stands, the outline's where both show as many
+    fits = [
+        f
+        for along in (False, True)
+        if (f := _panel_edge_fit(value_f, body, quad, config.side_samples, along)) is not None
+    ]
+    fit = max(fits, key=lambda f: f[1]) if fits else None
     if fit is None or not _plausible(fit[0], image_area, config):
         return quad
     panel, sides_seen = fit
