@@ -366,12 +366,27 @@ def drawn_box(
 def _peeled(differs: np.ndarray, shown: np.ndarray) -> np.ndarray:
     """``differs`` without the bands along the box's edges that differ nearly all across: there the
     view box reaches over its bar's edge into the next region (a title's box into the status bar), or
-    runs along a row's divider, neither of which is the widget's ink."""
+    runs along a row's divider, neither of which is the widget's ink. A band along its top and its
+    bottom with its sides in view differing along half their length at least (a frame's rounded
+    corners take the rest; the housing may hide one side) is the widget's own frame (a text field's
+    outline), which is seen, and stays."""
+
+    def across(lines: np.ndarray, seen: np.ndarray, r: int, share: float = 0.9) -> bool:
+        return bool(seen[r].any()) and float(lines[r][seen[r]].mean()) >= share
+
+    sides = [r for r in (0, -1) if shown.T[r].any()]
+    if (
+        across(differs, shown, 0)
+        and across(differs, shown, -1)
+        and sides
+        and all(across(differs.T, shown.T, r, 0.5) for r in sides)
+    ):
+        return differs
     differs = differs.copy()
     for _ in range(2):  # the box's transpose: columns as rows
         for rows in (range(differs.shape[0]), range(differs.shape[0] - 1, -1, -1)):
             for r in rows:
-                if not shown[r].any() or differs[r][shown[r]].mean() < 0.9:
+                if not across(differs, shown, r):
                     break
                 differs[r] = False
         differs, shown = differs.T, shown.T

@@ -10,6 +10,7 @@ import cv2
 import numpy as np
 
 from robotest.geometry import ScreenBox
+from robotest.sim import render
 
 sys.path.insert(0, str(Path(__file__).parents[2] / "bench"))
 from perception_accuracy import drawn_box, one_to_one_matches, truth_rectified, word_inks
@@ -113,3 +114,18 @@ def test_each_word_of_a_centred_label_is_its_own_ink_left_to_right() -> None:
 
 def test_a_view_the_renderer_draws_no_text_for_has_no_word_ink() -> None:
     assert word_inks("button", "", (40, 100, 360, 160), (400, 300)) == []
+
+
+def test_a_text_field_s_outline_is_the_field_even_where_the_housing_hides_a_side() -> None:
+    panel = np.full((300, 400, 3), PAGE, np.uint8)
+    render.rounded_rect(panel, (40, 100, 360, 130), (130, 130, 130), 8, 2)  # the field's outline
+    panel[110:120, 60:90] = (120, 120, 120)  # its placeholder's ink
+    shown = np.ones(panel.shape[:2], bool)
+    assert drawn_box(panel, shown, (40, 100, 360, 130), 1, []) == (40, 100, 360, 130)
+    shown[:, 340:] = False  # a housing over the panel's right edge
+    assert drawn_box(panel, shown, (40, 100, 360, 130), 1, []) == (40, 100, 340, 130)
+    # one line above and one below, the sides plain: a row between dividers is its ink
+    panel = np.full((300, 400, 3), PAGE, np.uint8)
+    panel[100, :] = panel[129, :] = (130, 130, 130)
+    panel[110:120, 60:90] = (30, 30, 30)
+    assert drawn_box(panel, np.ones(panel.shape[:2], bool), (40, 100, 360, 130), 1, []) == (60, 110, 90, 120)
