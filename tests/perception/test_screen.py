@@ -17,7 +17,6 @@ from robotest.perception.screen import (
     _completed,
     _out_to_panel_edge,
     _outline_quads,
-    _panel_edge_fit,
     _value_float,
     camera_cutout_at_top,
     camera_to_screen,
@@ -25,6 +24,7 @@ from robotest.perception.screen import (
     fit_screen_in_body,
     follow_ring,
     homography_for,
+    panel_edge_quad,
     past_occluded_ends,
     polygon_area,
     rectified_size_for,
@@ -262,8 +262,8 @@ def test_a_dark_ui_s_boundary_is_moved_out_to_its_panel_s_edge_turned_against_th
     moved = _out_to_panel_edge(value, ui, [body], 640.0 * 480.0, ScreenConfig())
     worst = min(float(np.linalg.norm(np.roll(moved, k, 0) - panel, axis=1).max()) for k in range(4))
     assert worst < 1.5
-    if turn_deg:  # looked for along the outline only, the turned line smears over px: not seen
-        assert _panel_edge_fit(value, body, ui, ScreenConfig().side_samples) is None
+    if turn_deg:  # looked for along the outline only (no screen found yet), the turned line smears
+        assert panel_edge_quad(value, body, None, ScreenConfig().side_samples) is None
 
 
 @pytest.mark.parametrize(

@@ -1385,7 +1385,7 @@ def panel_edge_quad(
 
 
 def _panel_edge_fit(
-    value_f: NDArray[np.float32], body: Quad, current: Quad | None, samples: int, along_current: bool = False
+    value_f: NDArray[np.float32], body: Quad, current: Quad | None, samples: int
 ) -> tuple[Quad, int] | None:
     """The screen in a device ``body`` told by the panel's own edge. Between the bezel and the
     screen's light runs the glass over the panel's unlit border: a thin line a level or two darker
@@ -1395,75 +1395,92 @@ def _panel_edge_fit(
     further in pass for the screen's. The edge must show on three or four sides at widths that agree
     (``PANEL_LINE_AGREE``). A side without it keeps ``current``'s side (the screen found so far)
     where that lies a housing's width inside the outline (``HOUSING_WIDTHS``) or unlit glass lies
-    between the two, else lies as far in as the others. ``along_current``: the edge is looked for
-    along ``current``'s sides (where they turn at most ``PANEL_ALONG_MAX`` off the outline), not the
-    outline's. Returns the quad and how many sides show the edge; None if fewer than three."""
+    between the two, else lies as far in as the others. The edge is looked for along the outline,
+    and along ``current``'s sides where they turn at most ``PANEL_ALONG_MAX`` off it; the search that
+    shows it on more sides stands, the outline's where both show as many. Returns the quad and how
+    many sides show the edge; None if fewer than three."""
     size = math.sqrt(abs(polygon_area(body)))
     limit = 0.2 * size
     rel = np.arange(-limit - 4.0, 4.0, 0.5)
     kept = body if current is None else _in_order_of(current, body)
+    insets = np.zeros(4) if current is None else _insets(body, current) * size
     scans: list[_SideScan] = []
     outlines: list[_Line] = []
-    alongs: list[_Line] = []
-    options: list[list[_PanelEdge | None]] = []
-    profiles: list[NDArray[np.float64]] = []
     for i in range(4):
         scan = _scan_side(value_f, body[i], body[(i + 1) % 4], limit + 8.0, samples, 0.5, 1.0)
         near = [ln for ln in scan.lines if abs(ln.offset) <= _PANEL_LINE_RIM]
         if not near:
             return None
-        outline = max(near, key=lambda ln: ln.strength)
-        along = outline
-        if current is not None and along_current:
-            # the panel's edge runs along the screen found so far (its sides lie on the UI's, square
-            # to the screen); the body's outline, at another depth and rounded at its corners, may
-            # run a degree off it, which smears a faint line over px along a long side
-            slope = _slope_in(scan, kept[i], kept[(i + 1) % 4])
-            if abs(slope - outline.slope) <= PANEL_ALONG_MAX:
-                along = _Line(outline.offset, slope, outline.strength, outline.polarity)
         scans.append(scan)
-        outlines.append(outline)
-        alongs.append(along)
-        profiles.append(_outline_aligned_profile(scan, along, rel))
-        # a panel that is off steps down from its bezel too: a step marks the edge of a screen
-        # found lit (``current``), not of a dark slab
-        edges = [e for e in _panel_edges(profiles[-1], rel, limit) if current is not None or not e.step]
-        options.append([*edges[:_PANEL_LINES_PER_SIDE], None])
-    best: tuple[tuple[int, int, float], tuple[_PanelEdge | None, ...]] | None = None
-    for combo in map(_stepping_into_the_ui, itertools.product(*options)):
-        widths = [e.width for e in combo if e is not None]
-        if len(widths) < 3 or max(widths) > PANEL_LINE_AGREE * min(widths):
-            continue
-        # the most sides, then the most lines (a step may be a UI's boundary, glare over its bezel),
-        # then the outermost edges
-        key = (len(widths), sum(e is not None and not e.step for e in combo), -sum(widths))
-        if best is None or key > best[0]:
-            best = (key, combo)
-    if best is None:
-        return None
-    chosen = best[1]
-    seen = [e for e in chosen if e is not None]
-    typical = float(np.median([e.width for e in seen]))
-    insets = np.zeros(4) if current is None else _insets(body, current) * size
-    low, high = HOUSING_WIDTHS
-    unlit_under = min(float(np.median([e.inside for e in seen])), float(np.median([e.outside for e in seen])))
-    fits = []
-    for i, edge_seen in enumerate(chosen):
-        if edge_seen is None and (
-            low * typical <= insets[i] <= high * typical
-            or (current is not None and _unlit_between(profiles[i], rel, insets[i], unlit_under))
-        ):
-            p, q = kept[i], kept[(i + 1) % 4]
-        else:
-            o = outlines[i] if edge_seen is None else alongs[i]
-            width = typical if edge_seen is None else edge_seen.width
-            edge = _Line(o.offset - width, o.slope, o.strength, 1)
-            if edge_seen is not None:
-                edge = _tilted_to_edge(scans[i], edge, edge_seen.step)
-            p, q = _line_points(scans[i], edge)
-        fits.append(_SideFit(p, (q - p) / float(np.linalg.norm(q - p)), 1.0, 1.0, 0.0))
-    quad = _intersect_fits(fits)
-    return None if quad is None else (quad, len(seen))
+        outlines.append(max(near, key=lambda ln: ln.strength))
+    alignments = [outlines]
+    if current is not None:
+        # the panel's edge runs along the screen found so far (its sides lie on the UI's, square to
+        # the screen); the body's outline, at another depth and rounded at its corners, may run a
+        # degree off it, which smears a faint line over px along a long side
+        alongs = []
+        for i, (scan, outline) in enumerate(zip(scans, outlines, strict=True)):
+            slope = _slope_in(scan, kept[i], kept[(i + 1) % 4])
+            turned = abs(slope - outline.slope) <= PANEL_ALONG_MAX
+            alongs.append(
+                _Line(outline.offset, slope, outline.strength, outline.polarity) if turned else outline
+            )
+        if alongs != outlines:
+            alignments.append(alongs)
+
+    def fit_along(lines: list[_Line]) -> tuple[Quad, int] | None:
+        profiles = [
+            _outline_aligned_profile(scan, line, rel) for scan, line in zip(scans, lines, strict=True)
+        ]
+        # a panel that is off steps down from its bezel too: a step marks the edge of a screen found
+        # lit (``current``), not of a dark slab
+        options: list[list[_PanelEdge | None]] = []
+        for profile in profiles:
+            edges = [e for e in _panel_edges(profile, rel, limit) if current is not None or not e.step]
+            options.append([*edges[:_PANEL_LINES_PER_SIDE], None])
+        best: tuple[tuple[int, int, float], tuple[_PanelEdge | None, ...]] | None = None
+        for combo in map(_stepping_into_the_ui, itertools.product(*options)):
+            widths = [e.width for e in combo if e is not None]
+            if len(widths) < 3 or max(widths) > PANEL_LINE_AGREE * min(widths):
+                continue
+            # the most sides, then the most lines (a step may be a UI's boundary, glare over its
+            # bezel), then the outermost edges
+            key = (len(widths), sum(e is not None and not e.step for e in combo), -sum(widths))
+            if best is None or key > best[0]:
+                best = (key, combo)
+        if best is None:
+            return None
+        chosen = best[1]
+        seen = [e for e in chosen if e is not None]
+        typical = float(np.median([e.width for e in seen]))
+        low, high = HOUSING_WIDTHS
+        unlit_under = min(
+            float(np.median([e.inside for e in seen])), float(np.median([e.outside for e in seen]))
+        )
+        fits = []
+        for i, edge_seen in enumerate(chosen):
+            if edge_seen is None and (
+                low * typical <= insets[i] <= high * typical
+                or (current is not None and _unlit_between(profiles[i], rel, insets[i], unlit_under))
+            ):
+                p, q = kept[i], kept[(i + 1) % 4]
+            else:
+                o = outlines[i] if edge_seen is None else lines[i]
+                width = typical if edge_seen is None else edge_seen.width
+                edge = _Line(o.offset - width, o.slope, o.strength, 1)
+                if edge_seen is not None:
+                    edge = _tilted_to_edge(scans[i], edge, edge_seen.step)
+                p, q = _line_points(scans[i], edge)
+            fits.append(_SideFit(p, (q - p) / float(np.linalg.norm(q - p)), 1.0, 1.0, 0.0))
+        quad = _intersect_fits(fits)
+        return None if quad is None else (quad, len(seen))
+
+    found: tuple[Quad, int] | None = None
+    for lines in alignments:
+        fit = fit_along(lines)
+        if fit is not None and (found is None or fit[1] > found[1]):
+            found = fit
+    return found
 
 
 def _stepping_into_the_ui(combo: tuple[_PanelEdge | None, ...]) -> tuple[_PanelEdge | None, ...]:
@@ -1549,14 +1566,7 @@ def _out_to_panel_edge(
     if not holding:
         return quad
     body = min(holding, key=lambda b: abs(polygon_area(b)))
-    # the panel's edge looked for along the body's outline, and along the screen found so far: the
-    # fit that shows it on more sides stands, the outline's where both show as many
-    fits = [
-        f
-        for along in (False, True)
-        if (f := _panel_edge_fit(value_f, body, quad, config.side_samples, along)) is not None
-    ]
-    fit = max(fits, key=lambda f: f[1]) if fits else None
+    fit = _panel_edge_fit(value_f, body, quad, config.side_samples)
     if fit is None or not _plausible(fit[0], image_area, config):
         return quad
     panel, sides_seen = fit
