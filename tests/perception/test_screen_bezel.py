@@ -12,13 +12,16 @@ import pytest
 from robotest.perception.screen import (
     ScreenConfig,
     _bezel_inside,
+    _bezels,
     _desk_between,
     _flank_of,
     _Line,
     _out_to_panel_edge,
     _outline_around,
     _PanelEdge,
+    _scan_side,
     _stepping_into_the_ui,
+    _unlit_strip,
     _value_float,
     choose_orientation,
     detect_screen,
@@ -105,6 +108,30 @@ def test_unlit_glass_along_a_side_is_not_screen(strip: int) -> None:
     )
     assert fitted is not None
     assert np.abs(fitted[0] - corners(x, y, w, h - strip)).max() < 1.0
+
+
+def test_unlit_glass_lifted_by_glare_more_than_its_bezel_is_still_not_screen() -> None:
+    # bench seed 0 #15, #170: a framed HMI's right end, a dark UI (50), then 30 px of unlit glass and
+    # 30 px of bezel; a reflection over the side's middle lifts the glass by 22 and the bezel by 13,
+    # so the glass lies 12 levels under the bezel at the ends and 3 in the middle. By its level on the
+    # rows where the bezel is steady (out of the reflection's ends) against the bezel's along all of
+    # them, the glass was not dark enough (27-31 px off); beside the bezel, row by row, it is
+    rows, cols = np.mgrid[0:300, 0:200].astype(np.float32)
+    glow = np.interp(np.clip((rows - 30.0) / 240.0, 0.0, 1.0), [0.0, 0.45, 0.7, 1.0], [0.0, 1.0, 1.0, 0.25])
+    levels = np.where(
+        cols < 80,
+        50.0,
+        np.where(cols < 110, 18.0 + 22.0 * glow, np.where(cols < 140, 30.0 + 13.0 * glow, 120.0)),
+    )
+    noisy = cv2.GaussianBlur(levels.astype(np.float32), (0, 0), 0.8) + np.random.default_rng(3).normal(
+        0, 1.0, levels.shape
+    )
+    value = np.clip(noisy, 0, 255).astype(np.float32)
+    scan = _scan_side(value, np.array([140.0, 30.0]), np.array([140.0, 270.0]), 80.0, 48, 0.5, 1.2)
+    bezel = next(b for b in _bezels(scan, 80.0) if b.gap is not None and abs(b.gap - 30.0) < 1.0)
+    strip = _unlit_strip(scan, bezel, 30.0)
+    assert strip is not None
+    assert abs(strip.offset - -60.0) < 1.5  # the UI's end, 60 px inside the outline
 
 
 def test_a_dark_uis_margin_darker_than_its_bezel_is_screen() -> None:

@@ -1597,6 +1597,13 @@ def _edge_threshold(bright: float) -> float:
 UNLIT_STRIP_MIN_WIDTH = 0.65  # of the bezel's width: the narrowest band of unlit glass
 
 
+def _row_means(scan: _SideScan, mask: NDArray[np.bool_]) -> NDArray[np.float64]:
+    """The mean of the profiles within ``mask`` at each sample along the side (0 where it is empty)."""
+    return np.asarray(
+        np.where(mask, scan.profiles, 0.0).sum(axis=1) / np.maximum(mask.sum(axis=1), 1), np.float64
+    )
+
+
 def _unlit_strip(scan: _SideScan, bezel: _Bezel, bezel_width: float | None) -> _Line | None:
     """The inner edge of a uniform band along the whole side just inside the screen's edge, darker
     than the bezel: unlit glass (a housing covering the panel's edge), not part of the lit screen.
@@ -1608,9 +1615,7 @@ def _unlit_strip(scan: _SideScan, bezel: _Bezel, bezel_width: float | None) -> _
     j = lines.index(bezel.screen)
     edge = bezel.screen.offset + bezel.screen.slope * scan.u
     outline = edge + bezel.gap if bezel.gap is not None else np.full_like(edge, scan.offsets[-1])
-    bezel_mask = _band_mask(scan, bezel.screen, outline)
-    counts = np.maximum(bezel_mask.sum(axis=1), 1)
-    bezel_means = np.where(bezel_mask, scan.profiles, 0.0).sum(axis=1) / counts
+    bezel_means = _row_means(scan, _band_mask(scan, bezel.screen, outline))
     # along the side the bezel's level changes only smoothly (glare): far off it, something lies over it
     uncovered = np.abs(bezel_means - bezel.level) <= 6.0
     if uncovered.mean() < 0.6:  # the strip is judged on at least 60 % of the side
@@ -1626,7 +1631,14 @@ def _unlit_strip(scan: _SideScan, bezel: _Bezel, bezel_width: float | None) -> _
         # clear edge a band as dark as the bezel (up to glare's 2 levels over it) is unlit glass
         inside = _beyond_level(scan, inner, -6.0, -2.0)
         lit = inside is not None and inside >= bezel.level + 40.0
-        if band.level > bezel.level + (2.0 if lit else -4.0):
+        # glare lifts strip and bezel unevenly along the side, and the strip is judged on the rows where
+        # the bezel is steady, which may leave out the reflection's ends: the strip is dark enough if
+        # it is by its level or beside the bezel, row by row
+        strip = _band_mask(scan, inner, edge)
+        paired = uncovered & strip.any(axis=1)
+        beside = float(np.median((bezel_means - _row_means(scan, strip))[paired]))
+        least = -2.0 if lit else 4.0
+        if bezel.level - band.level < least and beside < least:
             break
         # the lit screen inside is brighter than the strip; a dark UI may continue the strip's level
         # past the screen's edge, whose step is the clearest
