@@ -473,6 +473,19 @@ def test_decoys_alone_are_not_a_screen() -> None:
     assert not detect_screen(undistorted).found
 
 
+def test_a_sticky_note_beside_a_dark_notebook_is_not_a_screen() -> None:
+    # bench seed 1 #166: with no bezel seen around any candidate (a dark tablet's, lifted by glare),
+    # the one settled onto its own edges was a sticky note, whose look held up (bright, framed by the
+    # desk): a screen shows a UI
+    rng = np.random.default_rng(1)
+    desk = np.full((720, 1280, 3), (80.0, 60.0, 40.0), np.float32)
+    desk += cv2.GaussianBlur(rng.normal(0, 6, (720, 1280)).astype(np.float32), (0, 0), 6)[..., None]
+    cv2.rectangle(desk, (300, 200), (420, 320), (60, 200, 220), -1)
+    cv2.rectangle(desk, (800, 300), (1000, 420), (20, 20, 20), -1)
+    photo = cv2.GaussianBlur(desk, (0, 0), 1.0) + rng.normal(0, 2, desk.shape)
+    assert not detect_screen(np.clip(photo, 0, 255).astype(np.uint8)).found
+
+
 def test_all_black_and_flat_images_are_not_found() -> None:
     assert detect_screen(np.zeros((720, 1280, 3), np.uint8)) == detect_screen(
         np.zeros((720, 1280, 3), np.uint8)

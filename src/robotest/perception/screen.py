@@ -1914,6 +1914,12 @@ def _edge_density(edges: GreyImage, quad: Quad) -> float:
 
 # |interior angle - 90 deg| of a rectangle photographed up to ~35 degrees off the camera's axis (the
 # bench's 12 degrees give at most 9)
+def _ui_texture(edges: GreyImage, quad: Quad) -> float:
+    """0..1: a screen shows a UI, whose edges cover 2 % of it at least; a blank sheet of paper or a
+    sticky note framed by the desk is no screen (0)."""
+    return min(1.0, _edge_density(edges, quad) / 0.02)
+
+
 MAX_CORNER_DEVIATION_DEG = 15.0
 MAX_SCREEN_ASPECT = 2.6  # long side / short side: 21:9 phones are 2.33, and a tilt adds a little
 
@@ -2340,8 +2346,7 @@ def detect_screen(
         if not _plausible(quad, image_area, config):
             return None
         look = _score(v_small, edges_small, _Candidate(quad * scale, 1.0))
-        # a screen shows a UI: a blank sheet or sticky note framed by the desk is no screen
-        texture = min(1.0, _edge_density(edges_small, quad * scale) / 0.02)
+        texture = _ui_texture(edges_small, quad * scale)
         return (0.6 * evidence + 0.4 * look) * texture, evidence * texture, quad
 
     fits = [f for _, cand in scored[: config.fit_candidates] if (f := judged(cand.quad / scale))]
@@ -2388,9 +2393,9 @@ def detect_screen(
             if score < config.min_score:
                 break
             on_edges = _settle(value_f, cand.quad / scale, max(6.0, 3.0 / scale), config.side_samples)
-            if on_edges is not None:
+            if on_edges is not None and (texture := _ui_texture(edges_small, on_edges * scale)) > 0:
                 look = _score(v_small, edges_small, _Candidate(on_edges * scale, 1.0))
-                settled_looks.append((look, score, on_edges))
+                settled_looks.append((look * texture, score, on_edges))
         if settled_looks:
             _, score, old_settled = max(settled_looks, key=lambda sl: sl[0])
             fits = [f for r in (old_settled, *_completed(old_settled)) if (f := judged(r)) and f[0] > 0]
