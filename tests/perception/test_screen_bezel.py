@@ -20,6 +20,7 @@ from robotest.perception.screen import (
     _outline_around,
     _PanelEdge,
     _scan_side,
+    _settled_fit,
     _stepping_into_the_ui,
     _unlit_strip,
     _value_float,
@@ -132,6 +133,30 @@ def test_unlit_glass_lifted_by_glare_more_than_its_bezel_is_still_not_screen() -
     strip = _unlit_strip(scan, bezel, 30.0)
     assert strip is not None
     assert abs(strip.offset - -60.0) < 1.5  # the UI's end, 60 px inside the outline
+
+
+@pytest.mark.parametrize("turn_deg", [0.0, 6.0])
+def test_a_fit_with_a_side_turned_past_the_tilts_tried_settles_when_fitted_again(turn_deg: float) -> None:
+    # bench seed 0 #46, seed 1 #29, #169: a rough quad with a side turned 6-9 degrees off the screen's
+    # (a part of the screen the arm cut, its outline beside the arm) left that side turned a degree
+    # or more, 4-10 px off at its end; fitted again from itself the fit settles on the screen's edge.
+    # A fit that is right stays
+    image = draw_device(200)
+    x, y, w, h = SCREEN
+    truth = corners(x, y, w, h)
+    rough = truth.copy()
+    rough[2, 0] -= h * np.tan(np.radians(turn_deg))  # the right side turned about its top end
+    value = _value_float(image)
+
+    def judged(quad: np.ndarray) -> tuple[float, float, np.ndarray] | None:
+        fitted = fit_screen_in_body(value, quad, 48)
+        return None if fitted is None else (fitted[1], fitted[1], fitted[0])
+
+    first = judged(rough)
+    assert first is not None
+    if turn_deg:
+        assert np.abs(first[2] - truth).max() > 3.0  # what this test is about: the first fit is off
+    assert np.abs(_settled_fit(first[2], judged) - truth).max() < 1.0
 
 
 def test_a_dark_uis_margin_darker_than_its_bezel_is_screen() -> None:

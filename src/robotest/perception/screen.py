@@ -2427,6 +2427,7 @@ def detect_screen(
                 and not _desk_between(v_small, edges_small, quad * scale, best_quad * scale)
             ):
                 best_total, best_evidence, best_quad = total, evidence, quad
+        best_quad = _settled_fit(best_quad, judged)
         best_quad = _ended(value_f, _to_body(value_f, best_quad, image_area, config), image_area, config)
         # sub-pixel, and the sides' exact angles (the bezel search tries them in 1-degree steps): the
         # strongest edge right at each side (the outline is further out than this)
@@ -2465,6 +2466,29 @@ def detect_screen(
     if size is not None and (size[0] >= size[1]) != (side_lengths(oriented)[0] >= side_lengths(oriented)[1]):
         size = None
     return _build_detection(oriented, config, score, size)
+
+
+REFIT_STILL_PX = 1.0  # a fit that moves no corner further than this when fitted again from itself is settled
+REFIT_MOVE_PX = 10.0  # the furthest a corner of the best fit is moved to the settled one
+
+
+def _settled_fit(quad: Quad, judged: Callable[[Quad], tuple[float, float, Quad] | None]) -> Quad:
+    """A fit from a rough quad (a part of the screen, the arm's edge across it, a wrong outline) may
+    keep a side of the rough's turned further than the tilts tried, or a band the rough's reach cut:
+    fitted again from itself, it moves. Where that refit is settled (fitted from itself once more, it
+    stays) and near, it stands; a fit that moves on each time found no one screen and stays as it was,
+    as does one settled already (moved by a sub-pixel, the OCR of the screen may read differently)."""
+    again = judged(quad)
+    if again is None or not REFIT_STILL_PX < _corner_move(again[2], quad) <= REFIT_MOVE_PX:
+        return quad
+    settled = judged(again[2])
+    if settled is None or _corner_move(settled[2], again[2]) > REFIT_STILL_PX:
+        return quad
+    return again[2]
+
+
+def _corner_move(quad: Quad, reference: Quad) -> float:
+    return float(np.linalg.norm(_in_order_of(quad, reference) - reference, axis=1).max())
 
 
 def _settle(value_f: NDArray[np.float32], quad: Quad, radius: float, samples: int) -> Quad | None:
