@@ -137,10 +137,10 @@ def test_unlit_glass_lifted_by_glare_more_than_its_bezel_is_still_not_screen() -
 
 @pytest.mark.parametrize("turn_deg", [0.0, 6.0])
 def test_a_fit_with_a_side_turned_past_the_tilts_tried_settles_when_fitted_again(turn_deg: float) -> None:
-    # bench seed 0 #46, seed 1 #29, #169: a rough quad with a side turned 6-9 degrees off the screen's
-    # (a part of the screen the arm cut, its outline beside the arm) left that side turned a degree
-    # or more, 4-10 px off at its end; fitted again from itself the fit settles on the screen's edge.
-    # A fit that is right stays
+    # bench seed 1 #29: a rough quad with a side turned 9 degrees off the screen's (a candidate's
+    # outline beside the arm) left that side turned 4 degrees, 9 px off at its end; fitted again from
+    # itself the fit settles on the screen's edge (seed 0 #46 and seed 1 #169, off 9-10 px by other
+    # first fits, settle too). A fit that is right stays
     image = draw_device(200)
     x, y, w, h = SCREEN
     truth = corners(x, y, w, h)

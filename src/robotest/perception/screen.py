@@ -1912,14 +1912,14 @@ def _edge_density(edges: GreyImage, quad: Quad) -> float:
     return float((edges[inside] > 0).mean()) if inside.any() else 0.0
 
 
-# |interior angle - 90 deg| of a rectangle photographed up to ~35 degrees off the camera's axis (the
-# bench's 12 degrees give at most 9)
 def _ui_texture(edges: GreyImage, quad: Quad) -> float:
     """0..1: a screen shows a UI, whose edges cover 2 % of it at least; a blank sheet of paper or a
     sticky note framed by the desk is no screen (0)."""
     return min(1.0, _edge_density(edges, quad) / 0.02)
 
 
+# |interior angle - 90 deg| of a rectangle photographed up to ~35 degrees off the camera's axis (the
+# bench's 12 degrees give at most 9)
 MAX_CORNER_DEVIATION_DEG = 15.0
 MAX_SCREEN_ASPECT = 2.6  # long side / short side: 21:9 phones are 2.33, and a tilt adds a little
 
