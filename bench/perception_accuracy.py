@@ -426,13 +426,18 @@ def truth_items(sample: Sample) -> list[TruthItem]:
     in_view[top : h - bottom, left : w - right] = True
     in_view &= shown
 
+    def under_arm(points: np.ndarray) -> np.ndarray:
+        """Per panel point (x, y), whether the arm covers it in the undistorted photo."""
+        pts = _to_photo(truth, points)
+        xi = np.clip(np.round(pts[:, 0]).astype(int), 0, mw - 1)
+        yi = np.clip(np.round(pts[:, 1]).astype(int), 0, mh - 1)
+        return np.asarray(sample.arm_mask[yi, xi], bool)
+
     def hidden_share(ink: np.ndarray) -> float:
         """Share of ``ink`` no camera sees: under the arm, or off the screen's visible area."""
         rows, cols = np.nonzero(ink)
-        pts = _to_photo(truth, np.column_stack([cols, rows]).astype(np.float64) + 0.5)
-        xi = np.clip(np.round(pts[:, 0]).astype(int), 0, mw - 1)
-        yi = np.clip(np.round(pts[:, 1]).astype(int), 0, mh - 1)
-        return float((sample.arm_mask[yi, xi] | ~in_view[rows, cols]).mean())
+        hidden = under_arm(np.column_stack([cols, rows]).astype(np.float64) + 0.5) | ~in_view[rows, cols]
+        return float(hidden.mean())
 
     out = []
     views = [tw.box_px for tw in truth.panel.widgets]
@@ -449,10 +454,7 @@ def truth_items(sample: Sample) -> list[TruthItem]:
         if box.area <= 0:
             continue
         gx, gy = np.meshgrid(np.linspace(x0 + 0.5, x1 - 0.5, 12), np.linspace(y0 + 0.5, y1 - 0.5, 6))
-        pts = _to_photo(truth, np.column_stack([gx.ravel(), gy.ravel()]))
-        xi = np.clip(np.round(pts[:, 0]).astype(int), 0, mw - 1)
-        yi = np.clip(np.round(pts[:, 1]).astype(int), 0, mh - 1)
-        covered = float(sample.arm_mask[yi, xi].mean())
+        covered = float(under_arm(np.column_stack([gx.ravel(), gy.ravel()])).mean())
         ink_height = 0.0
         words_seen = [False] * len(words_of(tw.text))
         inks = word_inks(tw.kind, tw.text, tw.box_px, (w, h)) if words_seen else []

@@ -1303,8 +1303,8 @@ _PANEL_LINE_RIM = 6.0  # px inside a body's outline that its blurred edge spans
 _PANEL_LINES_PER_SIDE = 5  # the outermost lines per side that are combined
 _LINE_TILTS = np.tan(np.radians(np.linspace(-1.0, 1.0, 21)))  # of a panel's edge against its outline
 # the most a side of the screen found so far may turn off the body's outline for the panel's edge to be
-# looked for along it (the panel's edge is searched over tilts this large against the outline)
-PANEL_ALONG_MAX = float(np.tan(np.radians(1.0)))
+# looked for along it: as far as the panel's edge is tilted against the outline when looked for
+PANEL_ALONG_MAX = float(_LINE_TILTS.max())
 
 
 class _PanelEdge(NamedTuple):

@@ -1433,8 +1433,10 @@ class WidgetExtractor:
             if text:
                 return True
             tappable = max(box.width * w, box.height * h) >= smallest or _is_dot(grey, box, contrast)
-            faint = _is_faint(grey, _pixels(box, (w, h)), self.config.min_widget_contrast)
-            return tappable and (kind is WidgetKind.INPUT or not faint)
+            return tappable and (
+                kind is WidgetKind.INPUT
+                or not _is_faint(grey, _pixels(box, (w, h)), self.config.min_widget_contrast)
+            )
 
         found = [f for f in found if reported(f[0], f[1], f[2])]
         found.sort(key=lambda f: (round(f[1].y0, 3), f[1].x0))
