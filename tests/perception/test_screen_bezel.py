@@ -11,6 +11,7 @@ import pytest
 
 from robotest.perception.screen import (
     ScreenConfig,
+    ScreenTracker,
     _bezel_inside,
     _bezels,
     _desk_between,
@@ -22,6 +23,7 @@ from robotest.perception.screen import (
     _scan_side,
     _settled_fit,
     _stepping_into_the_ui,
+    _to_unlit_line,
     _unlit_strip,
     _value_float,
     choose_orientation,
@@ -30,6 +32,7 @@ from robotest.perception.screen import (
     fit_screen_in_body,
     panel_edge_quad,
     polygon_area,
+    refine_quad,
     text_line_mass,
     top_heaviness,
 )
@@ -649,3 +652,94 @@ def test_a_dark_uis_margin_crossed_by_its_bars_is_screen_not_a_chin() -> None:
         fitted = fit_screen_in_body(_value_float(image), body, 48)
         assert fitted is not None
         assert np.abs(fitted[0][[1, 2], 0] - (screen[1, 0] - 14)).max() < 1.5
+
+
+def draw_dark_ui_in_its_unlit_border(
+    ui: int, bezel: int, line: int, desk: int = DESK[0], right_px: int = 0
+) -> tuple[np.ndarray, np.ndarray]:
+    """A UI of grey ``ui`` ringed by the panel's unlit border, a ``line``-grey line 1 px wide, in a
+    bezel of grey ``bezel``, on a ``desk``-grey desk, moved ``right_px`` to the right; drawn at 4x and
+    averaged down. Blurred as a webcam's photo is. Returns the photo and the corners of the line's
+    centre (pixel centres at integers)."""
+    k = 4
+    x, y, w, h = SCREEN
+    x += right_px
+    big = np.full((480 * k, 640 * k), float(desk), np.float32)
+
+    def screen_grown_by(grow: int, grey: int) -> None:  # ``grow`` px of the 4x drawing
+        x0, y0, x1, y1 = k * x - grow, k * y - grow, k * (x + w) + grow, k * (y + h) + grow
+        cv2.rectangle(big, (x0, y0), (x1 - 1, y1 - 1), grey, -1)
+
+    screen_grown_by(k * BEZEL, bezel)
+    screen_grown_by(k, line)
+    screen_grown_by(0, ui)
+    for row in range(y + 30, y + h - 40, 28):
+        for col in range(x + 12, x + w - 60, 46):
+            cv2.rectangle(big, (k * col, k * row), (k * (col + 34) - 1, k * (row + 7) - 1), 90.0, -1)
+    small = cv2.resize(big, (640, 480), interpolation=cv2.INTER_AREA)
+    noisy = cv2.GaussianBlur(small, (0, 0), 1.0) + np.random.default_rng(0).normal(0, 1.0, small.shape)
+    grey = np.asarray(np.clip(noisy, 0, 255), np.uint8)
+    return np.repeat(grey[..., None], 3, axis=2), corners(x - 1, y - 1, w + 1, h + 1)
+
+
+def _side_offsets(quad: np.ndarray, screen: np.ndarray) -> np.ndarray:
+    """How far each corner of ``quad`` lies outside ``screen``'s side through it (two per side)."""
+    offsets = []
+    for i in range(4):
+        a, b = screen[i], screen[(i + 1) % 4]
+        tangent = (b - a) / np.linalg.norm(b - a)
+        outward = np.array([tangent[1], -tangent[0]])
+        offsets += [float(np.dot(quad[i] - a, outward)), float(np.dot(quad[(i + 1) % 4] - b, outward))]
+    return np.array(offsets)
+
+
+def test_a_dark_ui_on_a_brighter_bezel_ends_at_its_unlit_border_not_at_the_step_up_beyond_it() -> None:
+    image, screen = draw_dark_ui_in_its_unlit_border(ui=26, bezel=32, line=8)
+    value = _value_float(image)
+    # the strongest edge at each side is the step up from the line to the bezel, over 1.5 px outside;
+    # the line's darkest lies a little toward the darker UI, within 1 px of its centre
+    stepped = refine_quad(value, screen, 2.0, 48, outermost=False)
+    assert stepped is not None and _side_offsets(stepped[0], screen).min() > 1.5
+    assert np.abs(_side_offsets(_to_unlit_line(value, stepped[0], 48), screen)).max() < 1.0
+    detection = detect_screen(image)
+    assert detection.found
+    found = np.asarray(detection.corners_px)
+    found = min((np.roll(found, k, 0) for k in range(4)), key=lambda q: float(np.abs(q - screen).max()))
+    assert np.abs(_side_offsets(found, screen)).max() < 1.0, _side_offsets(found, screen)
+
+
+@pytest.mark.parametrize("line", [18, 22])
+def test_a_side_on_a_flank_of_an_unlit_line_between_equal_levels_is_fitted_to_the_line(line: int) -> None:
+    # the UI as bright as its bezel: either flank of the line may be the strongest edge, and a side
+    # fitted to flank points is moved or turned; the line's darkest, sample by sample, is its centre
+    image, screen = draw_dark_ui_in_its_unlit_border(ui=30, bezel=30, line=line)
+    value = _value_float(image)
+    inside = screen + np.array([[1, 1], [-1, 1], [-1, -1], [1, -1]])  # every side 1 px inside
+    turned = screen + np.array([[0, 1.2], [0, -0.8], [0, 0], [0, 0]])  # the top side turned
+    for start in (inside, turned):
+        assert np.abs(_side_offsets(_to_unlit_line(value, start, 48), screen)).max() < 0.25
+
+
+@pytest.mark.parametrize(("ui", "bezel"), [(26, 32), (200, 24)], ids=["dark-ui", "light-ui"])
+def test_a_screen_edge_with_no_unlit_line_beside_it_stays(ui: int, bezel: int) -> None:
+    # no line between the UI and its bezel: the UI reaches the unlit border's outer edge, and the step
+    # there is the screen's edge, on a bezel brighter than a dark UI as on one darker than a light UI
+    image, _ = draw_dark_ui_in_its_unlit_border(ui=ui, bezel=bezel, line=ui)
+    x, y, w, h = SCREEN
+    edge = corners(x - 1.5, y - 1.5, w + 2, h + 2)
+    assert np.array_equal(_to_unlit_line(_value_float(image), edge, 48), edge)
+
+
+def test_the_tracker_keeps_a_dark_ui_at_its_unlit_border_when_it_refines_the_edges() -> None:
+    image, screen = draw_dark_ui_in_its_unlit_border(ui=26, bezel=32, line=8)
+    # its faint edges hold few inliers: the tracker is told to trust them, so that it refines them
+    tracker = ScreenTracker(min_inlier_fraction=0.15)
+    assert tracker.update(image).found
+    # moved 1 px on a desk lit otherwise: the surroundings changed, the sides are refined from the
+    # last quad, and the strongest edge there is the step up to the bezel
+    moved, screen = draw_dark_ui_in_its_unlit_border(ui=26, bezel=32, line=8, desk=110, right_px=1)
+    followed = tracker.update(moved)
+    assert followed.found
+    found = np.asarray(followed.corners_px)
+    found = min((np.roll(found, k, 0) for k in range(4)), key=lambda q: float(np.abs(q - screen).max()))
+    assert np.abs(_side_offsets(found, screen)).max() < 0.75, _side_offsets(found, screen)

@@ -2458,6 +2458,7 @@ def detect_screen(
     else:
         settled = (settled[0], _out_to_panel_edge(value_f, settled[1], bodies, image_area, config))
     score, quad = settled
+    quad = _to_unlit_line(value_f, quad, config.side_samples)
     prev_quad = (
         np.asarray(previous.corners_px, np.float64) if previous is not None and previous.found else None
     )
@@ -2466,6 +2467,77 @@ def detect_screen(
     if size is not None and (size[0] >= size[1]) != (side_lengths(oriented)[0] >= side_lengths(oriented)[1]):
         size = None
     return _build_detection(oriented, config, score, size)
+
+
+UNLIT_LINE_DEPTH = 1.0  # grey levels the unlit line at a dark UI's edge lies under the UI, at least
+UNLIT_LINE_REACH = 3.0  # px from a side that the unlit line may lie
+UNLIT_LINE_ALONG = 1.5  # px around the line's place in the side's median profile: each sample's darkest
+UNLIT_LINE_SKEW = 1.5  # px the samples' line may lie off their median at the side's ends
+
+
+def _to_unlit_line(value_f: NDArray[np.float32], quad: Quad, samples: int) -> Quad:
+    """A dark UI: where the UI's light ends, the panel's unlit border shows as a thin line darker
+    than the UI and the bezel beside it. The strongest edge near it is not the screen's: on a bezel
+    brighter than the UI, the step up to the bezel a px or two outside the screen; on one about as
+    bright as the UI, either flank of the line, whichever noise makes stronger. A side near such a
+    line is fitted to it (its darkest along each sample: the line is thin)."""
+    offsets = np.arange(-UNLIT_LINE_REACH - 1.0, UNLIT_LINE_REACH + 1.0 + 1e-6, 0.25)
+    window = np.flatnonzero(np.abs(offsets) < UNLIT_LINE_REACH)
+    fits: list[_SideFit] = []
+    moved = False
+    for i in range(4):
+        a, b = quad[i], quad[(i + 1) % 4]
+        base, tangent, normal, prof = _profiles(value_f, a, b, offsets, samples)
+        profile = np.median(prof, axis=0).astype(np.float64)
+        ui = float(np.median(profile[offsets <= -UNLIT_LINE_REACH]))
+        bezel = float(np.median(profile[offsets >= UNLIT_LINE_REACH]))
+        if np.interp(1.0, offsets, profile) > np.interp(-1.0, offsets, profile):  # a step up outward
+            inward = window[offsets[window] <= 0.5]
+            k = int(inward[np.argmin(profile[inward])])
+            line = ui - profile[k] >= UNLIT_LINE_DEPTH
+        else:  # a step down: a line the bezel rises from again to about the UI's level
+            k = int(window[np.argmin(profile[window])])
+            depth = min(ui, bezel) - profile[k]
+            line = depth >= UNLIT_LINE_DEPTH and abs(ui - bezel) <= 0.5 * depth
+        fit = _SideFit((a + b) / 2, tangent, 1.0, 0.0, 0.0)
+        if line:
+            at, weights = _darkest_near(np.asarray(prof, np.float64), offsets, float(offsets[k]))
+            centre, direction, inliers = robust_line(base + at[:, None] * normal[None, :], weights)
+            if np.dot(direction, tangent) < 0:
+                direction = -direction
+            # where the line meets the side's ends: a notch or a bar's end along the side may pull
+            # the samples' line askew; then the line is taken parallel to the side, at its median
+            ends = [_cross(centre - end, direction) / _cross(normal, direction) for end in (a, b)]
+            line_at = float(np.median(at))
+            if inliers.mean() >= 0.5 and max(abs(e - line_at) for e in ends) <= UNLIT_LINE_SKEW:
+                fit = _SideFit(centre, direction, float(inliers.mean()), 0.0, line_at)
+            else:
+                fit = _SideFit((a + b) / 2 + line_at * normal, tangent, 1.0, 0.0, line_at)
+            moved = True
+        fits.append(fit)
+    if not moved:
+        return quad
+    fitted = _intersect_fits(fits)
+    if fitted is None or np.linalg.norm(fitted - quad, axis=1).max() > UNLIT_LINE_REACH + 1.0:
+        return quad
+    return fitted
+
+
+def _darkest_near(
+    profiles: NDArray[np.float64], offsets: NDArray[np.float64], near: float
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Per profile, the sub-sample offset of its darkest within ``UNLIT_LINE_ALONG`` px of ``near``,
+    and a weight: how much darker that is than the shallower end of the span (a line, not a slope)."""
+    span = np.flatnonzero(np.abs(offsets - near) <= UNLIT_LINE_ALONG)
+    rows = profiles[:, span]
+    j = np.clip(np.argmin(rows, axis=1), 1, len(span) - 2)
+    left, mid, right = (rows[np.arange(len(rows)), j + d] for d in (-1, 0, 1))
+    curvature = left - 2 * mid + right  # not positive where the darkest is at the span's end
+    vertex = np.clip(0.5 * (left - right) / np.maximum(curvature, 1e-9), -0.5, 0.5)
+    sub = np.where(curvature > 1e-9, vertex, 0.0)
+    step = float(offsets[1] - offsets[0])
+    weights = np.maximum(np.minimum(rows[:, 0], rows[:, -1]) - mid, 0.0) + 0.1
+    return offsets[span][j] + sub * step, weights
 
 
 REFIT_STILL_PX = 1.0  # a fit that moves no corner further than this when fitted again from itself is settled
@@ -2646,7 +2718,7 @@ class ScreenTracker:
             # the screen's (a wider search would jump to the body's outline just outside)
             refined = refine_quad(value_f, previous, 3.0, samples, outermost=False)
             if refined is not None and refined[1] >= self.min_inlier_fraction:
-                return self._keep(value_f, refined[0], self.last)
+                return self._keep(value_f, _to_unlit_line(value_f, refined[0], samples), self.last)
         detection = detect_screen(bgr, self.config, self.last, self.up_scorer)
         if detection.found:
             self.last, self.lost_frames = detection, 0
