@@ -143,6 +143,40 @@ def test_the_surer_of_the_coarse_and_the_refined_read_stands() -> None:
     assert read(("N", 0.5)) == [("Hotes", 0.895)]
 
 
+class _TwoReads(ScriptedBackend):
+    """Reads the one line it finds as ``coarse`` in the coarse pass and as ``refined`` when refined."""
+
+    def __init__(self, coarse: tuple[str, float], refined: tuple[str, float]) -> None:
+        super().__init__()
+        self.coarse, self.refined = coarse, refined
+
+    def detect_and_read(self, image: np.ndarray) -> list:  # type: ignore[type-arg]
+        quad = np.array([[10, 10], [90, 10], [90, 30], [10, 30]], np.float64)
+        return [(quad, *self.coarse, [])]
+
+    def read(self, crop: np.ndarray) -> tuple[str, float]:
+        return self.refined
+
+
+@pytest.mark.parametrize(
+    ("coarse", "refined", "read"),
+    [
+        (("Login", 0.93), ("Log in", 0.88), ("Log in", 0.93)),  # the coarse read, spaced as the refined
+        (("Log in", 0.90), ("Login", 0.93), ("Log in", 0.93)),  # the refined read, spaced as the coarse
+        (("Login", 0.93), ("Lag in", 0.88), ("Login", 0.93)),  # other letters: no word break is taken
+        (("Login", 0.93), ("Log in", 0.60), ("Log in", 0.93)),  # the same letters, however unsure
+    ],
+)
+def test_a_word_break_one_granularity_reads_in_the_same_letters_stands(
+    coarse: tuple[str, float], refined: tuple[str, float], read: tuple[str, float]
+) -> None:
+    image = np.full((100, 200, 3), 255, np.uint8)
+    cv2.putText(image, "Log in", (12, 28), (0, 0, 0), FONT, 18)
+    lines = TextReader(OcrConfig(), _TwoReads(coarse, refined)).read_screen(image)
+    assert [(line.text, round(line.confidence, 3)) for line in lines] == [read]
+    assert [w.text for w in lines[0].words] == read[0].split()
+
+
 def test_refined_crops_are_smoothed_before_they_are_upscaled() -> None:
     """A one-pixel checkerboard (a panel's pixel grid, sensor noise) is flattened, the text kept."""
     image = np.full((100, 200, 3), 255, np.uint8)

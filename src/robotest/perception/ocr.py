@@ -226,6 +226,7 @@ class TextReader:
                 finer = self._refine(image, box)
                 if self._sure(*finer) and finer[1] > score:
                     refined_text, refined_score = finer
+                refined_text = _with_word_breaks(refined_text, (text, finer[0]))
             if not self._sure(refined_text, refined_score):
                 continue
             word_boxes = (
@@ -271,6 +272,15 @@ class TextReader:
             while len(self._cache) > self.config.cache_size:
                 self._cache.popitem(last=False)
         return result
+
+
+def _with_word_breaks(text: str, reads: tuple[str, ...]) -> str:
+    """``text`` spaced as the read of the same letters that breaks it into the most words: between
+    two words of small text the gap is a px or two, which one scale's resampling closes and the
+    other's keeps ("Login" read coarsely at 0.93, "Log in" refined at 0.88)."""
+    letters = text.replace(" ", "")
+    alike = [read for read in reads if read.replace(" ", "") == letters]
+    return max([text, *alike], key=lambda read: len(read.split()))
 
 
 def _clip_box(box: Box, width: int, height: int) -> Box:
