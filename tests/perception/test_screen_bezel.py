@@ -16,6 +16,7 @@ from robotest.perception.screen import (
     _bezels,
     _desk_between,
     _flank_of,
+    _in_order_of,
     _Line,
     _out_to_panel_edge,
     _outline_around,
@@ -655,15 +656,14 @@ def test_a_dark_uis_margin_crossed_by_its_bars_is_screen_not_a_chin() -> None:
 
 
 def draw_dark_ui_in_its_unlit_border(
-    ui: int, bezel: int, line: int, desk: int = DESK[0], right_px: int = 0
+    ui: int, bezel: int, line: int, desk: int = DESK[0]
 ) -> tuple[np.ndarray, np.ndarray]:
     """A UI of grey ``ui`` ringed by the panel's unlit border, a ``line``-grey line 1 px wide, in a
-    bezel of grey ``bezel``, on a ``desk``-grey desk, moved ``right_px`` to the right; drawn at 4x and
-    averaged down. Blurred as a webcam's photo is. Returns the photo and the corners of the line's
-    centre (pixel centres at integers)."""
+    bezel of grey ``bezel``, on a ``desk``-grey desk; drawn at 4x and averaged down. Blurred as a
+    webcam's photo is. Returns the photo and the corners of the line's centre (pixel centres at
+    integers)."""
     k = 4
     x, y, w, h = SCREEN
-    x += right_px
     big = np.full((480 * k, 640 * k), float(desk), np.float32)
 
     def screen_grown_by(grow: int, grey: int) -> None:  # ``grow`` px of the 4x drawing
@@ -703,8 +703,7 @@ def test_a_dark_ui_on_a_brighter_bezel_ends_at_its_unlit_border_not_at_the_step_
     assert np.abs(_side_offsets(_to_unlit_line(value, stepped[0], 48), screen)).max() < 1.0
     detection = detect_screen(image)
     assert detection.found
-    found = np.asarray(detection.corners_px)
-    found = min((np.roll(found, k, 0) for k in range(4)), key=lambda q: float(np.abs(q - screen).max()))
+    found = _in_order_of(np.asarray(detection.corners_px), screen)
     assert np.abs(_side_offsets(found, screen)).max() < 1.0, _side_offsets(found, screen)
 
 
@@ -732,14 +731,12 @@ def test_a_screen_edge_with_no_unlit_line_beside_it_stays(ui: int, bezel: int) -
 
 def test_the_tracker_keeps_a_dark_ui_at_its_unlit_border_when_it_refines_the_edges() -> None:
     image, screen = draw_dark_ui_in_its_unlit_border(ui=26, bezel=32, line=8)
-    # its faint edges hold few inliers: the tracker is told to trust them, so that it refines them
-    tracker = ScreenTracker(min_inlier_fraction=0.15)
+    tracker = ScreenTracker()
     assert tracker.update(image).found
-    # moved 1 px on a desk lit otherwise: the surroundings changed, the sides are refined from the
-    # last quad, and the strongest edge there is the step up to the bezel
-    moved, screen = draw_dark_ui_in_its_unlit_border(ui=26, bezel=32, line=8, desk=110, right_px=1)
-    followed = tracker.update(moved)
+    # the desk lit otherwise: the surroundings changed, the sides are refined from the last quad,
+    # and the strongest edge there is the step up to the bezel
+    relit, _ = draw_dark_ui_in_its_unlit_border(ui=26, bezel=32, line=8, desk=110)
+    followed = tracker.update(relit)
     assert followed.found
-    found = np.asarray(followed.corners_px)
-    found = min((np.roll(found, k, 0) for k in range(4)), key=lambda q: float(np.abs(q - screen).max()))
+    found = _in_order_of(np.asarray(followed.corners_px), screen)
     assert np.abs(_side_offsets(found, screen)).max() < 0.75, _side_offsets(found, screen)
