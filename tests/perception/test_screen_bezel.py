@@ -401,6 +401,33 @@ def test_a_bezel_lifted_by_glare_over_a_dark_uis_light_is_still_the_bezel(peak: 
     assert np.abs(fitted[0] - corners(x, y, w, h)).max() < 1.0
 
 
+def draw_blurred_device_with_a_thin_chin(chin: int) -> np.ndarray:
+    """A dim UI (grey 88, a few dimmer-than-white strokes) in a black body with a ``chin`` px bezel at
+    the bottom, on a bright desk, photographed out of focus (blur sigma 3 px): the thin bezel's
+    middle is lifted to about 70, over what a bezel of a screen this dim may be."""
+    image = np.full((480, 640, 3), 160, np.uint8)
+    x, y, w, h = SCREEN
+    cv2.rectangle(image, (x - BEZEL, y - BEZEL), (x + w + BEZEL - 1, y + h + chin - 1), (30, 30, 30), -1)
+    cv2.rectangle(image, (x, y), (x + w - 1, y + h - 1), (88, 88, 88), -1)
+    for row in range(y + 30, y + h - 40, 40):
+        cv2.rectangle(image, (x + 12, row), (x + 70, row + 6), (140, 140, 140), -1)
+    noisy = image.astype(np.float32) + np.random.default_rng(0).normal(0, 2.0, image.shape)
+    return np.asarray(cv2.GaussianBlur(np.clip(noisy, 0, 255), (0, 0), 3.0), dtype=np.uint8)
+
+
+@pytest.mark.parametrize("chin", [6, 7])
+def test_a_thin_bezel_the_blur_lifts_between_a_lit_screen_and_a_bright_desk_is_the_bezel(chin: int) -> None:
+    # seed 1 #147: a phone's 8 px short bezel at 65 between its nav bar (88) and a yellow desk (155),
+    # its long bezels at 35; without that side no bezel width agrees and nothing is found
+    image = draw_blurred_device_with_a_thin_chin(chin)
+    x, y, w, h = SCREEN
+    body = corners(x - BEZEL, y - BEZEL, w + 2 * BEZEL, h + BEZEL + chin)
+    fitted = fit_screen_in_body(_value_float(image), body, 48)
+    assert fitted is not None
+    # the blur of a band this thin pulls its edges a px or so
+    assert np.abs(fitted[0] - corners(x, y, w, h)).max() < 2.0
+
+
 def _inset_quad(body: np.ndarray, insets: tuple[float, float, float, float]) -> np.ndarray:
     """``body`` (an axis-aligned rectangle, clockwise from top left) with its top, right, bottom and
     left sides moved in by ``insets`` shares of its size."""
