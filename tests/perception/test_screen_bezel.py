@@ -163,6 +163,27 @@ def test_a_fit_with_a_side_turned_past_the_tilts_tried_settles_when_fitted_again
     assert np.abs(_settled_fit(first[2], judged) - truth).max() < 1.0
 
 
+def test_a_refit_far_off_stands_only_where_a_fit_from_another_rough_found_it_too() -> None:
+    # seed 0 #98: the best fit, from a rough 68 px off, kept a long side turned 18 px off at its end;
+    # fitted again it settles 15 px away, where the fits from the body's outline and another
+    # candidate lie too. Seed 1 #7: a right fit moved as far onto a dark UI's bar, found by nothing else
+    x, y, w, h = SCREEN
+    best = corners(x, y, w, h)
+    best[2, 1] += 15.0
+    settled = corners(x, y, w, h)
+
+    def judged(quad: np.ndarray) -> tuple[float, float, np.ndarray] | None:
+        return 0.8, 0.9, settled  # from either, the fit lands on the settled quad
+
+    assert np.array_equal(_settled_fit(best, judged), best)
+    far_away = settled + 200.0
+    assert np.array_equal(_settled_fit(best, judged, [best, far_away]), best)
+    assert np.array_equal(_settled_fit(best, judged, [best, far_away, settled + 1.5]), settled)
+    too_far = corners(x, y, w, h)
+    too_far[2, 1] += 25.0
+    assert np.array_equal(_settled_fit(too_far, judged, [settled + 1.5]), too_far)
+
+
 def test_a_dark_uis_margin_darker_than_its_bezel_is_screen() -> None:
     # bench seed 0 #95, seed 1 #6 #111 #186: a dark UI's own band along a side, darker than the
     # bezel, taken for unlit glass (7-14 px off); unlit glass is as wide as the housing over it,

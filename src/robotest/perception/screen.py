@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import itertools
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field, replace
 from typing import NamedTuple
 
@@ -2450,7 +2450,7 @@ def detect_screen(
                 and not _desk_between(v_small, edges_small, quad * scale, best_quad * scale)
             ):
                 best_total, best_evidence, best_quad = total, evidence, quad
-        best_quad = _settled_fit(best_quad, judged)
+        best_quad = _settled_fit(best_quad, judged, [f[2] for f in fits])
         best_quad = _ended(value_f, _to_body(value_f, best_quad, image_area, config), image_area, config)
         # sub-pixel, and the sides' exact angles (the bezel search tries them in 1-degree steps): the
         # strongest edge right at each side (the outline is further out than this)
@@ -2565,16 +2565,26 @@ def _darkest_near(
 
 REFIT_STILL_PX = 1.0  # a fit that moves no corner further than this when fitted again from itself is settled
 REFIT_MOVE_PX = 10.0  # the furthest a corner of the best fit is moved to the settled one
+REFIT_FAR_PX = 20.0  # ... where a fit from another rough found the settled one too
 
 
-def _settled_fit(quad: Quad, judged: Callable[[Quad], tuple[float, float, Quad] | None]) -> Quad:
+def _settled_fit(
+    quad: Quad, judged: Callable[[Quad], tuple[float, float, Quad] | None], others: Sequence[Quad] = ()
+) -> Quad:
     """A fit from a rough quad (a part of the screen, the arm's edge across it, a wrong outline) may
     keep a side of the rough's turned further than the tilts tried, or a band the rough's reach cut:
     fitted again from itself, it moves. Where that refit is settled (fitted from itself once more, it
     stays) and near, it stands; a fit that moves on each time found no one screen and stays as it was,
-    as does one settled already (moved by a sub-pixel, the OCR of the screen may read differently)."""
+    as does one settled already (moved by a sub-pixel, the OCR of the screen may read differently).
+    A refit further off stands only where a fit from another rough (``others``) lies less than half as
+    far from it as from the fit it moved from: two roughs found it; a side moved that far on its own
+    may have slid onto a UI's bar."""
     again = judged(quad)
-    if again is None or not REFIT_STILL_PX < _corner_move(again[2], quad) <= REFIT_MOVE_PX:
+    if again is None:
+        return quad
+    move = _corner_move(again[2], quad)
+    corroborated = any(_corner_move(other, again[2]) < 0.5 * _corner_move(other, quad) for other in others)
+    if not REFIT_STILL_PX < move <= (REFIT_FAR_PX if corroborated else REFIT_MOVE_PX):
         return quad
     settled = judged(again[2])
     if settled is None or _corner_move(settled[2], again[2]) > REFIT_STILL_PX:
