@@ -424,8 +424,8 @@ def test_a_bezel_lifted_by_glare_over_a_dark_uis_light_is_still_the_bezel(peak: 
 
 def draw_blurred_device_with_a_thin_chin(chin: int) -> np.ndarray:
     """A dim UI (grey 88, a few dimmer-than-white strokes) in a black body with a ``chin`` px bezel at
-    the bottom, on a bright desk, photographed out of focus (blur sigma 3 px): the thin bezel's
-    middle is lifted to about 70, over what a bezel of a screen this dim may be."""
+    the bottom, on a bright desk, photographed out of focus (blur sigma 3 px): the thin bezel's band
+    is lifted over the 52 a bezel of a screen this dim (its light at 94) may reach."""
     image = np.full((480, 640, 3), 160, np.uint8)
     x, y, w, h = SCREEN
     cv2.rectangle(image, (x - BEZEL, y - BEZEL), (x + w + BEZEL - 1, y + h + chin - 1), (30, 30, 30), -1)

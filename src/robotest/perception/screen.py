@@ -976,7 +976,6 @@ class _BandEnd(NamedTuple):
     gap: float | None  # px from the screen's edge to the outline; None: the band runs to the scan's end
     band: _Band
     outline: float  # as ``_Bezel.outline``
-    darkest: float  # as ``_Bezel.darkest``
     skewed: bool  # the outline is not parallel to the screen's edge
     beyond: float | None  # the brightness just beyond the outline (None: not seen)
 
@@ -1065,7 +1064,6 @@ def _bezels(scan: _SideScan, screen_bright: float) -> list[_Bezel]:
                 gap if outer is not None else None,
                 band,
                 outer.strength / strongest if outer is not None else 0.5,
-                0.5 if beyond is None else float(beyond > band.level + 8.0),
                 outer is not None and abs(outer.slope - inner.slope) > PARALLEL_SLOPE,
                 beyond,
             )
@@ -1078,15 +1076,15 @@ def _bezels(scan: _SideScan, screen_bright: float) -> list[_Bezel]:
         ends = [
             b for b in boundaries if found.gap is None or (b.gap is not None and b.gap <= found.gap / 1.5)
         ]
-        inside = _beyond_level(scan, inner, -6.0, -2.0) if inner.polarity < 0 else None
-        for width, band, outline, darkest, skewed, beyond in [*ends, found]:
+        for width, band, outline, skewed, beyond in [*ends, found]:
             # a band lifted by glare over the limit in part of the side: only from a screen's edge
             # that is brighter inside (a dark UI's panel beside the bezel is as dark as it); a thin
             # bezel between a lit screen and a bright desk, which the blur lifts over it
             lit = band.level > limit and not (inner.polarity < 0 and band.floor <= limit)
-            if not lit or _blurred_valley(width, band, inside, beyond):
+            if not lit or _blurred_valley(scan, inner, width, band, beyond):
                 # only where nothing darker is seen: the arm's dark flank beside its lit stripe is one too
                 penalty = (SKEWED_OUTLINE if skewed else 0.0) + (BLURRED_PENALTY if lit else 0.0)
+                darkest = 0.5 if beyond is None else float(beyond > band.level + 8.0)
                 out.append(_Bezel(inner, width, band.level, inner.strength, outline, darkest, penalty))
     closed = [b for b in out if b.gap is not None]
     return closed or out
@@ -1097,16 +1095,15 @@ BLURRED_VALLEY = 15.0  # grey levels such a bezel still lies under the screen an
 BLURRED_PENALTY = 1.0  # bezel quality lost: an outline's whole credit (``_Bezel.outline`` is up to 1)
 
 
-def _blurred_valley(width: float | None, band: _Band, inside: float | None, beyond: float | None) -> bool:
-    """A thin band well darker than the lit screen inside it and the desk beyond it: a bezel, however
-    bright the blur of both has made it."""
-    return (
-        width is not None
-        and width <= BLURRED_BEZEL_PX
-        and inside is not None
-        and beyond is not None
-        and min(inside, beyond) >= band.level + BLURRED_VALLEY
-    )
+def _blurred_valley(
+    scan: _SideScan, inner: _Line, width: float | None, band: _Band, beyond: float | None
+) -> bool:
+    """A thin band from a screen's edge (``inner``, brighter inside) well darker than the lit screen
+    inside it and the desk ``beyond`` it: a bezel, however bright the blur of both has made it."""
+    if width is None or width > BLURRED_BEZEL_PX or beyond is None or inner.polarity > 0:
+        return False
+    inside = _beyond_level(scan, inner, -6.0, -2.0)
+    return inside is not None and min(inside, beyond) >= band.level + BLURRED_VALLEY
 
 
 # grey levels a light UI's page lies over its bezel, at least (bench seed 1 #176: 199; the dark UI of
