@@ -704,12 +704,16 @@ def test_a_dark_uis_margin_crossed_by_its_bars_is_screen_not_a_chin() -> None:
 
 
 def draw_dark_ui_in_its_unlit_border(
-    ui: int, bezel: int, line: int, desk: int = DESK[0]
+    ui: int,
+    bezel: int,
+    line: int,
+    desk: int = DESK[0],
+    top_margin: tuple[int, int] = (0, 0),
 ) -> tuple[np.ndarray, np.ndarray]:
     """A UI of grey ``ui`` ringed by the panel's unlit border, a ``line``-grey line 1 px wide, in a
-    bezel of grey ``bezel``, on a ``desk``-grey desk; drawn at 4x and averaged down. Blurred as a
-    webcam's photo is. Returns the photo and the corners of the line's centre (pixel centres at
-    integers)."""
+    bezel of grey ``bezel``, on a ``desk``-grey desk; the UI's top ``top_margin[0]`` px are its
+    margin, of grey ``top_margin[1]``. Drawn at 4x and averaged down, blurred as a webcam's photo is.
+    Returns the photo and the corners of the line's centre (pixel centres at integers)."""
     k = 4
     x, y, w, h = SCREEN
     big = np.full((480 * k, 640 * k), float(desk), np.float32)
@@ -721,6 +725,7 @@ def draw_dark_ui_in_its_unlit_border(
     screen_grown_by(k * BEZEL, bezel)
     screen_grown_by(k, line)
     screen_grown_by(0, ui)
+    big[k * y : k * (y + top_margin[0]), k * x : k * (x + w)] = top_margin[1]
     for row in range(y + 30, y + h - 40, 28):
         for col in range(x + 12, x + w - 60, 46):
             cv2.rectangle(big, (k * col, k * row), (k * (col + 34) - 1, k * (row + 7) - 1), 90.0, -1)
@@ -771,10 +776,24 @@ def test_a_side_on_a_flank_of_an_unlit_line_between_equal_levels_is_fitted_to_th
 def test_a_screen_edge_with_no_unlit_line_beside_it_stays(ui: int, bezel: int) -> None:
     # no line between the UI and its bezel: the UI reaches the unlit border's outer edge, and the step
     # there is the screen's edge, on a bezel brighter than a dark UI as on one darker than a light UI
+    # (whose blurred step still falls 3 px out, and the bezel's least past it, before the desk's rise,
+    # is no unlit line past a margin: that rise is far over the bezel)
     image, _ = draw_dark_ui_in_its_unlit_border(ui=ui, bezel=bezel, line=ui)
     x, y, w, h = SCREEN
     edge = corners(x - 1.5, y - 1.5, w + 2, h + 2)
     assert np.array_equal(_to_unlit_line(_value_float(image), edge, 48), edge)
+
+
+@pytest.mark.parametrize("margin_px", [5, 8])
+def test_a_dark_uis_margin_as_dark_as_its_bezel_is_screen_out_to_its_unlit_line(margin_px: int) -> None:
+    # an HMI app's margin above its title bar, unlit but for the UI's background, lies a level or
+    # two under its bezel: the strongest edge is the title bar's, ``margin_px`` inside the screen;
+    # the unlit line past the margin is the screen's edge
+    image, screen = draw_dark_ui_in_its_unlit_border(ui=60, bezel=32, line=22, top_margin=(margin_px, 30))
+    value = _value_float(image)
+    stepped = refine_quad(value, screen + np.array([[0, margin_px], [0, margin_px], [0, 0], [0, 0]]), 2.0, 48)
+    assert stepped is not None and _side_offsets(stepped[0], screen)[:2].max() < -margin_px + 1.5
+    assert np.abs(_side_offsets(_to_unlit_line(value, stepped[0], 48), screen)).max() < 1.0
 
 
 def test_the_tracker_keeps_a_dark_ui_at_its_unlit_border_when_it_refines_the_edges() -> None:

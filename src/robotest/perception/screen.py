@@ -2493,14 +2493,29 @@ UNLIT_LINE_DEPTH = 1.0  # grey levels the unlit line at a dark UI's edge lies un
 UNLIT_LINE_REACH = 3.0  # px from a side that the unlit line may lie
 UNLIT_LINE_ALONG = 1.5  # px around the line's place in the side's median profile: each sample's darkest
 UNLIT_LINE_SKEW = 1.5  # px the samples' line may lie off their median at the side's ends
+# A dark UI may leave a margin unlit but for its background, as dark as the bezel (an HMI app's 15
+# px strip above its title bar): the strongest edge is then the title bar's, and the unlit line lies
+# out past the margin. It is looked for this far out, where the profile falls from the side to it
+# without rising by more than UNLIT_MARGIN_RISE (noise: nothing lit lies between), the margin just
+# inside it lies no more than UNLIT_MARGIN_DEPTH over it (a margin, not a light UI's blurred step
+# still falling), and the bezel beyond rises at least UNLIT_FAR_DEPTH over it within 4 px and
+# stays within UNLIT_MARGIN_BEYOND of the margin for UNLIT_BEZEL_SPAN px (a wide bezel, not a
+# phone's thin one, whose blur rises to the desk, or a bezel's gradual rise to it).
+UNLIT_LINE_FAR = 10.0
+UNLIT_MARGIN_RISE = 1.0
+UNLIT_MARGIN_DEPTH = 3.0
+UNLIT_FAR_DEPTH = 2.0
+UNLIT_MARGIN_BEYOND = 6.0
+UNLIT_BEZEL_SPAN = 8.0
 
 
 def _to_unlit_line(value_f: NDArray[np.float32], quad: Quad, samples: int) -> Quad:
     """A dark UI: where the UI's light ends, the panel's unlit border shows as a thin line darker
     than the UI and the bezel beside it. The strongest edge near it is not the screen's: on a bezel
     brighter than the UI, the step up to the bezel a px or two outside the screen; on one about as
-    bright as the UI, either flank of the line, whichever noise makes stronger. A side near such a
-    line is fitted to it (its darkest along each sample: the line is thin)."""
+    bright as the UI, either flank of the line, whichever noise makes stronger; past a margin the UI
+    leaves as dark as its bezel, the title bar's step (see UNLIT_LINE_FAR). A side near such a line
+    is fitted to it (its darkest along each sample: the line is thin)."""
     offsets = np.arange(-UNLIT_LINE_REACH - 1.0, UNLIT_LINE_REACH + 1.0 + 1e-6, 0.25)
     window = np.flatnonzero(np.abs(offsets) < UNLIT_LINE_REACH)
     fits: list[_SideFit] = []
@@ -2520,8 +2535,17 @@ def _to_unlit_line(value_f: NDArray[np.float32], quad: Quad, samples: int) -> Qu
             depth = min(ui, bezel) - profile[k]
             line = depth >= UNLIT_LINE_DEPTH and abs(ui - bezel) <= 0.5 * depth
         fit = _SideFit((a + b) / 2, tangent, 1.0, 0.0, 0.0)
+        near, samples_at = float(offsets[k]), offsets
+        # still falling at the reach, but levelled off as a margin does (a light UI's blurred step
+        # falls far more steeply there): the line may lie past the margin
+        levelled = np.interp(2.0, offsets, profile) - np.interp(3.0, offsets, profile) <= UNLIT_MARGIN_DEPTH
+        if not line and levelled and profile[window].argmin() == len(window) - 1:
+            base, tangent, normal, prof = _profiles(value_f, a, b, FAR_OFFSETS, samples)
+            far = _line_past_margin(np.median(prof, axis=0).astype(np.float64))
+            if far is not None:
+                line, near, samples_at = True, far, FAR_OFFSETS
         if line:
-            at, weights = _darkest_near(np.asarray(prof, np.float64), offsets, float(offsets[k]))
+            at, weights = _darkest_near(np.asarray(prof, np.float64), samples_at, near)
             centre, direction, inliers = robust_line(base + at[:, None] * normal[None, :], weights)
             if np.dot(direction, tangent) < 0:
                 direction = -direction
@@ -2538,9 +2562,35 @@ def _to_unlit_line(value_f: NDArray[np.float32], quad: Quad, samples: int) -> Qu
     if not moved:
         return quad
     fitted = _intersect_fits(fits)
-    if fitted is None or np.linalg.norm(fitted - quad, axis=1).max() > UNLIT_LINE_REACH + 1.0:
+    reach = max(UNLIT_LINE_REACH, *(abs(f.offset) for f in fits))
+    if fitted is None or np.linalg.norm(fitted - quad, axis=1).max() > reach + 1.0:
         return quad
     return fitted
+
+
+FAR_OFFSETS = np.arange(0.0, UNLIT_LINE_FAR + UNLIT_BEZEL_SPAN + 1e-6, 0.25)
+
+
+def _line_past_margin(profile: NDArray[np.float64]) -> float | None:
+    """The offset of the unlit line past a dark margin in ``profile`` (at ``FAR_OFFSETS``, outward
+    from a side), or None where there is none (see UNLIT_LINE_FAR)."""
+    offsets = FAR_OFFSETS
+    search = np.flatnonzero((offsets > UNLIT_LINE_REACH) & (offsets <= UNLIT_LINE_FAR))
+    k = int(search[np.argmin(profile[search])])
+    at = float(offsets[k])
+    out = profile[: k + 1]
+    rise = float(np.max(out - np.minimum.accumulate(out)))
+    beside = profile[(offsets >= at + 1.5) & (offsets <= at + 4.0)]
+    bezel = profile[(offsets >= at + 1.5) & (offsets <= at + UNLIT_BEZEL_SPAN)]
+    margin = float(np.median(profile[(offsets >= at - 2.5) & (offsets <= at - 1.5)]))
+    if (
+        rise <= UNLIT_MARGIN_RISE
+        and margin - profile[k] <= UNLIT_MARGIN_DEPTH
+        and float(np.median(beside)) - profile[k] >= UNLIT_FAR_DEPTH
+        and float(bezel.max()) <= margin + UNLIT_MARGIN_BEYOND
+    ):
+        return at
+    return None
 
 
 def _darkest_near(
