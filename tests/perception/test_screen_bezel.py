@@ -776,8 +776,8 @@ def test_a_side_on_a_flank_of_an_unlit_line_between_equal_levels_is_fitted_to_th
 def test_a_screen_edge_with_no_unlit_line_beside_it_stays(ui: int, bezel: int) -> None:
     # no line between the UI and its bezel: the UI reaches the unlit border's outer edge, and the step
     # there is the screen's edge, on a bezel brighter than a dark UI as on one darker than a light UI
-    # (whose blurred step still falls 3 px out, and the bezel's least past it, before the desk's rise,
-    # is no unlit line past a margin: that rise is far over the bezel)
+    # (whose blurred step still falls 3 px out, but by 9 levels from 2 to 3 px: no margin, and the
+    # bezel's least past it, before the desk's rise, is no unlit line)
     image, _ = draw_dark_ui_in_its_unlit_border(ui=ui, bezel=bezel, line=ui)
     x, y, w, h = SCREEN
     edge = corners(x - 1.5, y - 1.5, w + 2, h + 2)

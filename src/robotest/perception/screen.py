@@ -2497,10 +2497,11 @@ UNLIT_LINE_SKEW = 1.5  # px the samples' line may lie off their median at the si
 # px strip above its title bar): the strongest edge is then the title bar's, and the unlit line lies
 # out past the margin. It is looked for this far out, where the profile falls from the side to it
 # without rising by more than UNLIT_MARGIN_RISE (noise: nothing lit lies between), the margin just
-# inside it lies no more than UNLIT_MARGIN_DEPTH over it (a margin, not a light UI's blurred step
-# still falling), and the bezel beyond rises at least UNLIT_FAR_DEPTH over it within 4 px and
-# stays within UNLIT_MARGIN_BEYOND of the margin for UNLIT_BEZEL_SPAN px (a wide bezel, not a
-# phone's thin one, whose blur rises to the desk, or a bezel's gradual rise to it).
+# inside it lies no more than UNLIT_MARGIN_DEPTH over it and falls by no more than that from 2 to 3
+# px out (a margin, not a light UI's blurred step still falling), and the bezel beyond rises at
+# least UNLIT_FAR_DEPTH over it within 4 px and stays within UNLIT_MARGIN_BEYOND of the margin for
+# UNLIT_BEZEL_SPAN px (a wide bezel, not a phone's thin one, whose blur rises to the desk, or a
+# bezel's gradual rise to it).
 UNLIT_LINE_FAR = 10.0
 UNLIT_MARGIN_RISE = 1.0
 UNLIT_MARGIN_DEPTH = 3.0
@@ -2538,12 +2539,15 @@ def _to_unlit_line(value_f: NDArray[np.float32], quad: Quad, samples: int) -> Qu
         near, samples_at = float(offsets[k]), offsets
         # still falling at the reach, but levelled off as a margin does (a light UI's blurred step
         # falls far more steeply there): the line may lie past the margin
-        levelled = np.interp(2.0, offsets, profile) - np.interp(3.0, offsets, profile) <= UNLIT_MARGIN_DEPTH
-        if not line and levelled and profile[window].argmin() == len(window) - 1:
-            base, tangent, normal, prof = _profiles(value_f, a, b, FAR_OFFSETS, samples)
-            far = _line_past_margin(np.median(prof, axis=0).astype(np.float64))
+        if (
+            not line
+            and profile[window].argmin() == len(window) - 1
+            and np.interp(2.0, offsets, profile) - np.interp(3.0, offsets, profile) <= UNLIT_MARGIN_DEPTH
+        ):
+            far_prof = _profiles(value_f, a, b, FAR_OFFSETS, samples)[3]
+            far = _line_past_margin(np.median(far_prof, axis=0).astype(np.float64))
             if far is not None:
-                line, near, samples_at = True, far, FAR_OFFSETS
+                line, near, samples_at, prof = True, far, FAR_OFFSETS, far_prof
         if line:
             at, weights = _darkest_near(np.asarray(prof, np.float64), samples_at, near)
             centre, direction, inliers = robust_line(base + at[:, None] * normal[None, :], weights)
@@ -2630,8 +2634,11 @@ def _settled_fit(
     if again is None:
         return quad
     move = _corner_move(again[2], quad)
-    corroborated = any(_corner_move(other, again[2]) < 0.5 * _corner_move(other, quad) for other in others)
-    if not REFIT_STILL_PX < move <= (REFIT_FAR_PX if corroborated else REFIT_MOVE_PX):
+    if not REFIT_STILL_PX < move <= REFIT_FAR_PX:
+        return quad
+    if move > REFIT_MOVE_PX and not any(
+        _corner_move(other, again[2]) < 0.5 * _corner_move(other, quad) for other in others
+    ):
         return quad
     settled = judged(again[2])
     if settled is None or _corner_move(settled[2], again[2]) > REFIT_STILL_PX:
