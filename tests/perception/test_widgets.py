@@ -327,6 +327,28 @@ def test_the_letters_of_an_unread_subtitle_are_their_row_s() -> None:
     assert out[0][1].y1 * h == pytest.approx(319 + 37)
 
 
+def test_a_list_s_icons_of_two_sizes_are_one_column_and_reach_its_titles() -> None:
+    # 960 x 576 px (an HMI's settings list, bench seed 1 #126): a round icon 25 x 23 px, two glyphs
+    # 12 px wide and half as tall, unread titles boxed by the edge detector 26 px right of the glyphs:
+    # further than twice a glyph's size, within twice the round icon's
+    w, h = 960, 576
+
+    def box(kind: WidgetKind, x0: int, y0: int, x1: int, y1: int) -> tuple[WidgetKind, ScreenBox, str, float]:
+        return (kind, ScreenBox(x0 / w, y0 / h, x1 / w, y1 / h), "", 1.0)
+
+    rows = [
+        (box(WidgetKind.BUTTON, 21, 261, 46, 284), box(WidgetKind.BUTTON, 66, 263, 114, 274)),
+        (box(WidgetKind.BUTTON, 28, 356, 40, 368), box(WidgetKind.SWITCH, 66, 351, 104, 375)),
+        (box(WidgetKind.BUTTON, 28, 400, 40, 415), box(WidgetKind.BUTTON, 66, 396, 111, 409)),
+    ]
+    out = group_list_rows([part for row in rows for part in row], w / h)
+    assert [f[0] for f in out] == [WidgetKind.LIST] * 3
+    for (icon, title), (_, union, _, _) in zip(rows, out, strict=True):
+        assert (union.x0, union.y0, union.x1, union.y1) == pytest.approx(
+            (icon[1].x0, min(icon[1].y0, title[1].y0), title[1].x1, max(icon[1].y1, title[1].y1))
+        )
+
+
 def draw_dark_list_row(subtitle_level: int, icon: int = 20, next_row_at: int = 400) -> np.ndarray:
     """960 x 600 px of a dark list whose background glows from 40 to 70 grey levels across the width:
     a row's icon (``icon`` px high from 330 px) and bright title, under the title its subtitle

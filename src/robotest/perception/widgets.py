@@ -1137,14 +1137,16 @@ def _is_icon(kind: WidgetKind, box: ScreenBox, text: str, screen_aspect: float) 
 def group_list_rows(
     found: list[tuple[WidgetKind, ScreenBox, str, float]], screen_aspect: float
 ) -> list[tuple[WidgetKind, ScreenBox, str, float]]:
-    """A list's rows: icons of one size stacked in a column, each with the texts that follow it on its
-    row (a title, its subtitle; read, or only boxed by the edge detector), are one list widget per
-    row: a tap anywhere on the row opens it. ``screen_aspect``: the screen's width / height in px."""
+    """A list's rows: icons stacked in a column, each with the texts that follow it on its row (a
+    title, its subtitle; read, or only boxed by the edge detector), are one list widget per row: a
+    tap anywhere on the row opens it. ``screen_aspect``: the screen's width / height in px."""
     icons = [i for i, (k, b, t, _) in enumerate(found) if _is_icon(k, b, t, screen_aspect)]
 
     def stacked(a: ScreenBox, b: ScreenBox) -> bool:
+        # within twice each other's height: the boxes are of an icon's ink, and one list's icons
+        # differ (a round avatar over glyphs half its height, bench seed 1 #126)
         aligned = abs(a.center.x - b.center.x) <= 0.5 * a.width
-        return aligned and 0.7 <= b.height / a.height <= 1.43 and (b.y0 >= a.y1 or a.y0 >= b.y1)
+        return aligned and 0.5 <= b.height / a.height <= 2.0 and (b.y0 >= a.y1 or a.y0 >= b.y1)
 
     def right_of(a: ScreenBox, b: ScreenBox) -> bool:
         return a.x0 >= b.x1 and min(a.y1, b.y1) - max(a.y0, b.y0) > 0
@@ -1160,7 +1162,13 @@ def group_list_rows(
     rows: list[tuple[int, list[int]]] = []
     for i in sorted(heads, key=lambda i: found[i][1].y0):
         icon = found[i][1]
-        size = max(icon.width, icon.height / screen_aspect)  # as a share of the screen's width
+        # as a share of the screen's width, of the largest icon in its column: a list gives every
+        # icon the same slot, so a small glyph's title starts as far right as the avatar's
+        size = max(
+            max(found[k][1].width, found[k][1].height / screen_aspect)
+            for k in heads
+            if k == i or stacked(icon, found[k][1])
+        )
         top, bottom = icon.y0 - 0.5 * icon.height, icon.y1 + 0.5 * icon.height
         reach = icon.x1 + 2 * size  # a row's text starts within about an icon's size of it
         members = []
