@@ -14,6 +14,7 @@ from robotest.perception.types import WidgetKind
 from robotest.perception.widgets import (
     WidgetConfig,
     WidgetExtractor,
+    _cut_across,
     _is_cutout,
     _long_slant,
     _Raw,
@@ -347,6 +348,32 @@ def test_a_list_s_icons_of_two_sizes_are_one_column_and_reach_its_titles() -> No
         assert (union.x0, union.y0, union.x1, union.y1) == pytest.approx(
             (icon[1].x0, min(icon[1].y0, title[1].y0), title[1].x1, max(icon[1].y1, title[1].y1))
         )
+
+
+def test_a_list_s_last_row_cut_by_the_tab_bar_is_a_row_too() -> None:
+    # 442 x 960 px (a music app's library, bench seed 0 #84): note icons 23 x 31 px beside their
+    # titles; the tab bar covers the last row but for its icon's top 12 px and its title
+    w, h = 442, 960
+
+    def part(
+        kind: WidgetKind, x0: int, y0: int, x1: int, y1: int, text: str
+    ) -> tuple[WidgetKind, ScreenBox, str, float]:
+        return (kind, ScreenBox(x0 / w, y0 / h, x1 / w, y1 / h), text, 0.95)
+
+    rows = [
+        (part(WidgetKind.BUTTON, 20, y, 43, y + 31, ""), part(WidgetKind.TEXT, 62, y + 2, 150, y + 20, title))
+        for y, title in ((378, "Slow River"), (451, "Paper Planes"), (526, "Static Heart"))
+    ]
+    rows.append(
+        (part(WidgetKind.BUTTON, 27, 820, 44, 832, ""), part(WidgetKind.TEXT, 62, 819, 154, 834, "Lost Tide"))
+    )
+    out = group_list_rows([p for row in rows for p in row], w / h)
+    assert [(f[0], f[2]) for f in out] == [(WidgetKind.LIST, title[2]) for _, title in rows]
+    last = out[-1][1]
+    assert (last.x0 * w, last.y0 * h, last.x1 * w, last.y1 * h) == pytest.approx((27, 819, 154, 834))
+    # a card's piece beside a list's column, as wide as two of its icons, is no icon of it cut short
+    card = part(WidgetKind.BUTTON, 16, 100, 91, 204, "")
+    assert not _cut_across(card[1], rows[0][0][1])
 
 
 def draw_dark_list_row(subtitle_level: int, icon: int = 20, next_row_at: int = 400) -> np.ndarray:

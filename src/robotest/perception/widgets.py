@@ -1134,6 +1134,18 @@ def _is_icon(kind: WidgetKind, box: ScreenBox, text: str, screen_aspect: float) 
     return not text and kind in (WidgetKind.BUTTON, WidgetKind.IMAGE, WidgetKind.SWITCH)
 
 
+def _cut_across(whole: ScreenBox, cut: ScreenBox) -> bool:
+    """``cut`` is shorter than ``whole`` but spans most of its width and no more: the same icon cut
+    by a bar drawn over it."""
+    slack = 0.1 * whole.width
+    return (
+        cut.height < whole.height
+        and cut.width >= 0.6 * whole.width
+        and whole.x0 - slack <= cut.x0
+        and cut.x1 <= whole.x1 + slack
+    )
+
+
 def group_list_rows(
     found: list[tuple[WidgetKind, ScreenBox, str, float]], screen_aspect: float
 ) -> list[tuple[WidgetKind, ScreenBox, str, float]]:
@@ -1143,10 +1155,12 @@ def group_list_rows(
     icons = [i for i, (k, b, t, _) in enumerate(found) if _is_icon(k, b, t, screen_aspect)]
 
     def stacked(a: ScreenBox, b: ScreenBox) -> bool:
-        # within twice each other's height: the boxes are of an icon's ink, and one list's icons
-        # differ (a round avatar over glyphs half its height, bench seed 1 #126)
+        # within twice each other's height (the boxes are of an icon's ink, and one list's icons
+        # differ: a round avatar over glyphs half its height, bench seed 1 #126), or one cut short
+        # by a bar drawn over it (a list's last row under its tab bar, seed 0 #84)
         aligned = abs(a.center.x - b.center.x) <= 0.5 * a.width
-        return aligned and 0.5 <= b.height / a.height <= 2.0 and (b.y0 >= a.y1 or a.y0 >= b.y1)
+        alike = 0.5 <= b.height / a.height <= 2.0 or _cut_across(a, b) or _cut_across(b, a)
+        return aligned and alike and (b.y0 >= a.y1 or a.y0 >= b.y1)
 
     def right_of(a: ScreenBox, b: ScreenBox) -> bool:
         return a.x0 >= b.x1 and min(a.y1, b.y1) - max(a.y0, b.y0) > 0
