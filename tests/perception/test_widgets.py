@@ -967,3 +967,19 @@ def test_a_widget_with_nothing_read_is_kept_only_if_it_stands_out_of_its_surroun
     lowered = WidgetConfig(min_contrast=24.0, min_widget_contrast=24.0)
     widgets = WidgetExtractor(TextReader(backend=ScriptedBackend()), lowered).extract(screen).widgets
     assert any(190 <= w.box.y0 * 960 <= 210 for w in widgets)
+
+
+def test_an_icon_boxed_in_pieces_is_one_widget_and_buttons_apart_are_two() -> None:
+    # 440 x 960 px (a city app's banner, bench seed 1 #9): a bar chart drawn as two bars 6 px apart,
+    # each boxed on its own; below, two buttons 19 px apart stay two
+    screen = np.full((960, 440, 3), 246, np.uint8)
+    cv2.rectangle(screen, (182, 208), (212, 262), (181, 81, 63), -1)
+    cv2.rectangle(screen, (219, 175), (259, 262), (181, 81, 63), -1)
+    cv2.rectangle(screen, (40, 600), (200, 650), (181, 81, 63), -1)
+    cv2.rectangle(screen, (220, 600), (400, 650), (181, 81, 63), -1)
+    blurred = np.asarray(cv2.GaussianBlur(screen, (0, 0), 1.5), np.uint8)
+    widgets = WidgetExtractor(TextReader(backend=ScriptedBackend())).extract(blurred).widgets
+    boxes = np.array([(w.box.x0 * 440, w.box.y0 * 960, w.box.x1 * 440, w.box.y1 * 960) for w in widgets])
+    for drawn in ((182, 175, 260, 263), (40, 600, 201, 651), (220, 600, 401, 651)):
+        assert np.abs(boxes - drawn).max(axis=1).min() <= 2
+    assert len(boxes) == 3

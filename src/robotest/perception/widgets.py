@@ -706,6 +706,45 @@ def join_unread_text(raws: list[_Raw], size: tuple[int, int]) -> list[_Raw]:
     return out
 
 
+STROKE_GAP = 0.08  # of the larger piece's height (side by side) or width (stacked): one drawing's gap
+STROKE_SIDE = 0.03  # of the screen's shorter side: a piece of a drawing is no smaller than this
+STROKES_AREA = 0.02  # of the screen's area: what they make together is an icon, not a row or a card
+
+
+def join_icon_strokes(raws: list[_Raw], size: tuple[int, int]) -> list[_Raw]:
+    """One icon the edge detector boxed in pieces (a bar chart's two bars, a switch's track and its
+    knob, an ellipse whose blurred outline broke in two): shapes with no text, each sizeable, side by
+    side or stacked over most of the smaller one's extent with a gap of a few percent of their size
+    between them, and together no larger than an icon, are one shape."""
+    w, h = size
+    shapes = [i for i, r in enumerate(raws) if not r.text and not r.unread]
+    smallest, largest = STROKE_SIDE * min(w, h), STROKES_AREA * w * h
+
+    def joinable(a: Box, b: Box) -> bool:
+        (wa, ha), (wb, hb) = (a[2] - a[0], a[3] - a[1]), (b[2] - b[0], b[3] - b[1])
+        union = (max(a[2], b[2]) - min(a[0], b[0])) * (max(a[3], b[3]) - min(a[1], b[1]))
+        if min(wa, ha, wb, hb) < smallest or union > largest:
+            return False
+        gap_x, gap_y = max(a[0], b[0]) - min(a[2], b[2]), max(a[1], b[1]) - min(a[3], b[3])
+        side_by_side = gap_x <= STROKE_GAP * max(ha, hb) and -gap_y >= 0.5 * min(ha, hb)
+        stacked = gap_y <= STROKE_GAP * max(wa, wb) and -gap_x >= 0.5 * min(wa, wb)
+        return side_by_side or stacked
+
+    pairs = (
+        (i, j) for k, i in enumerate(shapes) for j in shapes[k + 1 :] if joinable(raws[i].box, raws[j].box)
+    )
+    groups = [m for m in _groups(shapes, pairs) if len(m) > 1]
+    # pairs chain: what a chain of them makes together must be an icon too
+    icons = [(m, _enclosing(np.array([raws[i].box for i in m]))) for m in groups]
+    icons = [(m, box) for m, box in icons if box_areas(box[None])[0] <= largest]
+    joined = {i for m, _ in icons for i in m}
+    out = [r for i, r in enumerate(raws) if i not in joined]
+    for m, box in icons:
+        x0, y0, x1, y1 = (int(v) for v in box)
+        out.append(_Raw((x0, y0, x1, y1), "", 1.0, any(raws[i].has_frame for i in m)))
+    return out
+
+
 # ---------------------------------------------------------------------------------------------- kinds
 
 
@@ -1418,6 +1457,7 @@ class WidgetExtractor:
             np.vstack([detect_non_text(image, self.config), outlined]), self.config.nest_threshold
         )
         raws = join_unread_text(merge_text_and_boxes(lines, boxes, (w, h), self.config), (w, h))
+        raws = join_icon_strokes(raws, (w, h))
         contrast = self.config.min_contrast
         drawn = {tuple(int(v) for v in box) for box in outlined}  # faint by design, not noise
         raws = [
