@@ -714,8 +714,8 @@ STROKES_AREA = 0.02  # of the screen's area: what they make together is an icon,
 def join_icon_strokes(raws: list[_Raw], size: tuple[int, int]) -> list[_Raw]:
     """One icon the edge detector boxed in pieces (a bar chart's two bars, a switch's track and its
     knob, an ellipse whose blurred outline broke in two): shapes with no text, each sizeable, side by
-    side or stacked over most of the smaller one's extent with a gap of a few percent of their size
-    between them, and together no larger than an icon, are one shape."""
+    side or stacked over at least half the smaller one's extent, overlapping or with a gap of a few
+    percent of their size between them, and together no larger than an icon, are one shape."""
     w, h = size
     shapes = [i for i, r in enumerate(raws) if not r.text and not r.unread]
     smallest, largest = STROKE_SIDE * min(w, h), STROKES_AREA * w * h
@@ -725,9 +725,10 @@ def join_icon_strokes(raws: list[_Raw], size: tuple[int, int]) -> list[_Raw]:
         union = (max(a[2], b[2]) - min(a[0], b[0])) * (max(a[3], b[3]) - min(a[1], b[1]))
         if min(wa, ha, wb, hb) < smallest or union > largest:
             return False
-        gap_x, gap_y = max(a[0], b[0]) - min(a[2], b[2]), max(a[1], b[1]) - min(a[3], b[3])
-        side_by_side = gap_x <= STROKE_GAP * max(ha, hb) and -gap_y >= 0.5 * min(ha, hb)
-        stacked = gap_y <= STROKE_GAP * max(wa, wb) and -gap_x >= 0.5 * min(wa, wb)
+        # how far they overlap across and down (negative: the gap between them)
+        over_x, over_y = min(a[2], b[2]) - max(a[0], b[0]), min(a[3], b[3]) - max(a[1], b[1])
+        side_by_side = -over_x <= STROKE_GAP * max(ha, hb) and over_y >= 0.5 * min(ha, hb)
+        stacked = -over_y <= STROKE_GAP * max(wa, wb) and over_x >= 0.5 * min(wa, wb)
         return side_by_side or stacked
 
     pairs = (
