@@ -328,19 +328,32 @@ def test_the_letters_of_an_unread_subtitle_are_their_row_s() -> None:
     assert out[0][1].y1 * h == pytest.approx(319 + 37)
 
 
+def _found(
+    kind: WidgetKind, box_px: tuple[int, int, int, int], size: tuple[int, int], text: str = ""
+) -> tuple[WidgetKind, ScreenBox, str, float]:
+    """A found widget as group_list_rows takes it, from its box in px of a ``size`` screen."""
+    (x0, y0, x1, y1), (w, h) = box_px, size
+    return (kind, ScreenBox(x0 / w, y0 / h, x1 / w, y1 / h), text, 0.95 if text else 1.0)
+
+
 def test_a_list_s_icons_of_two_sizes_are_one_column_and_reach_its_titles() -> None:
     # 960 x 576 px (an HMI's settings list, bench seed 1 #126): a round icon 25 x 23 px, two glyphs
     # 12 px wide and half as tall, unread titles boxed by the edge detector 26 px right of the glyphs:
     # further than twice a glyph's size, within twice the round icon's
     w, h = 960, 576
-
-    def box(kind: WidgetKind, x0: int, y0: int, x1: int, y1: int) -> tuple[WidgetKind, ScreenBox, str, float]:
-        return (kind, ScreenBox(x0 / w, y0 / h, x1 / w, y1 / h), "", 1.0)
-
     rows = [
-        (box(WidgetKind.BUTTON, 21, 261, 46, 284), box(WidgetKind.BUTTON, 66, 263, 114, 274)),
-        (box(WidgetKind.BUTTON, 28, 356, 40, 368), box(WidgetKind.SWITCH, 66, 351, 104, 375)),
-        (box(WidgetKind.BUTTON, 28, 400, 40, 415), box(WidgetKind.BUTTON, 66, 396, 111, 409)),
+        (
+            _found(WidgetKind.BUTTON, (21, 261, 46, 284), (w, h)),
+            _found(WidgetKind.BUTTON, (66, 263, 114, 274), (w, h)),
+        ),
+        (
+            _found(WidgetKind.BUTTON, (28, 356, 40, 368), (w, h)),
+            _found(WidgetKind.SWITCH, (66, 351, 104, 375), (w, h)),
+        ),
+        (
+            _found(WidgetKind.BUTTON, (28, 400, 40, 415), (w, h)),
+            _found(WidgetKind.BUTTON, (66, 396, 111, 409), (w, h)),
+        ),
     ]
     out = group_list_rows([part for row in rows for part in row], w / h)
     assert [f[0] for f in out] == [WidgetKind.LIST] * 3
@@ -354,25 +367,21 @@ def test_a_list_s_last_row_cut_by_the_tab_bar_is_a_row_too() -> None:
     # 442 x 960 px (a music app's library, bench seed 0 #84): note icons 23 x 31 px beside their
     # titles; the tab bar covers the last row but for its icon's top 12 px and its title
     w, h = 442, 960
-
-    def part(
-        kind: WidgetKind, x0: int, y0: int, x1: int, y1: int, text: str
-    ) -> tuple[WidgetKind, ScreenBox, str, float]:
-        return (kind, ScreenBox(x0 / w, y0 / h, x1 / w, y1 / h), text, 0.95)
-
     rows = [
-        (part(WidgetKind.BUTTON, 20, y, 43, y + 31, ""), part(WidgetKind.TEXT, 62, y + 2, 150, y + 20, title))
+        (
+            _found(WidgetKind.BUTTON, (20, y, 43, y + 31), (w, h)),
+            _found(WidgetKind.TEXT, (62, y + 2, 150, y + 20), (w, h), title),
+        )
         for y, title in ((378, "Slow River"), (451, "Paper Planes"), (526, "Static Heart"))
     ]
-    rows.append(
-        (part(WidgetKind.BUTTON, 27, 820, 44, 832, ""), part(WidgetKind.TEXT, 62, 819, 154, 834, "Lost Tide"))
-    )
+    cut_icon = _found(WidgetKind.BUTTON, (27, 820, 44, 832), (w, h))  # the icon's top 12 px
+    rows.append((cut_icon, _found(WidgetKind.TEXT, (62, 819, 154, 834), (w, h), "Lost Tide")))
     out = group_list_rows([p for row in rows for p in row], w / h)
     assert [(f[0], f[2]) for f in out] == [(WidgetKind.LIST, title[2]) for _, title in rows]
     last = out[-1][1]
     assert (last.x0 * w, last.y0 * h, last.x1 * w, last.y1 * h) == pytest.approx((27, 819, 154, 834))
     # a card's piece beside a list's column, as wide as two of its icons, is no icon of it cut short
-    card = part(WidgetKind.BUTTON, 16, 100, 91, 204, "")
+    card = _found(WidgetKind.BUTTON, (16, 100, 91, 204), (w, h))
     assert not _cut_across(card[1], rows[0][0][1])
 
 

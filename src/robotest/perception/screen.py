@@ -2508,6 +2508,7 @@ UNLIT_MARGIN_DEPTH = 3.0
 UNLIT_FAR_DEPTH = 2.0
 UNLIT_MARGIN_BEYOND = 6.0
 UNLIT_BEZEL_SPAN = 8.0
+FAR_OFFSETS = np.arange(0.0, UNLIT_LINE_FAR + UNLIT_BEZEL_SPAN + 1e-6, 0.25)  # px out from a side
 
 
 def _to_unlit_line(value_f: NDArray[np.float32], quad: Quad, samples: int) -> Quad:
@@ -2570,9 +2571,6 @@ def _to_unlit_line(value_f: NDArray[np.float32], quad: Quad, samples: int) -> Qu
     if fitted is None or np.linalg.norm(fitted - quad, axis=1).max() > reach + 1.0:
         return quad
     return fitted
-
-
-FAR_OFFSETS = np.arange(0.0, UNLIT_LINE_FAR + UNLIT_BEZEL_SPAN + 1e-6, 0.25)
 
 
 def _line_past_margin(profile: NDArray[np.float64]) -> float | None:
