@@ -77,6 +77,28 @@ def test_non_text_candidates_cover_the_rendered_widgets(light_gui: Gui) -> None:
             assert max(f.iou(box) for f in found) >= 0.5, (kind, box)
 
 
+def _blurred_card(page: int, fill: int) -> tuple[NDArray[np.uint8], ScreenBox]:
+    """A 960 x 580 page with a card 86 % wide holding an icon, defocused as a far webcam shows it:
+    the card's outline ramps over some 10 px."""
+    screen = np.full((580, 960, 3), page, np.uint8)
+    cv2.rectangle(screen, (43, 64), (916, 183), (fill, fill, fill), -1)
+    cv2.circle(screen, (480, 124), 16, (230, 140, 120), -1)
+    blurred = np.asarray(cv2.GaussianBlur(screen, (0, 0), 4.0), np.uint8)
+    return blurred, ScreenBox(43 / 960, 64 / 580, 917 / 960, 184 / 580)
+
+
+def test_a_defocused_card_is_found_on_a_dark_page_but_a_pale_one_on_a_light_page_is_not() -> None:
+    dark, card = _blurred_card(page=30, fill=62)
+    h, w = dark.shape[:2]
+    found = [ScreenBox(b[0] / w, b[1] / h, b[2] / w, b[3] / h) for b in detect_non_text(dark)]
+    assert max(f.iou(card) for f in found) >= 0.9
+    # on a light page a card 10 % darker hardly shows: its icon is what a user sees
+    light, card = _blurred_card(page=235, fill=212)
+    found = [ScreenBox(b[0] / w, b[1] / h, b[2] / w, b[3] / h) for b in detect_non_text(light)]
+    assert found and max(f.iou(card) for f in found) < 0.5
+    assert max(f.iou(ScreenBox(464 / 960, 108 / 580, 497 / 960, 141 / 580)) for f in found) >= 0.5
+
+
 @pytest.mark.parametrize("theme", ["light", "dark"])
 def test_extractor_finds_and_types_the_widgets(theme: str, scripted: Callable[..., ScriptedBackend]) -> None:
     gui = render_gui(theme=theme, seed=9, items=("Network", "Display", "Sound", "Storage"))

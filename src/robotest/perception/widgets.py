@@ -10,7 +10,7 @@ a tab and a list's row become one widget each, and ids stay stable across frames
 from __future__ import annotations
 
 import hashlib
-from collections.abc import Iterable
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -143,41 +143,108 @@ def _side_to_side_rows(closed: NDArray[np.integer[Any] | np.floating[Any]], edge
     )
 
 
+COARSE = 2  # the second edge pass looks at the screen this many times smaller
+COARSE_AREA = 0.02  # of the screen's area: a shape only the second pass finds is at least this large
+COARSE_HELD = 0.25  # of its area: a shape found at full size that it holds is smaller than this
+# of the darker of the two: by this much a shape only the second pass finds differs in its fill
+# from what is beside it on every side (a dim card on a dark page; a pale card on a light page is
+# some 10 % darker than the page and, like its outline, hardly shows)
+COARSE_FILL = 0.25
+
+
 def detect_non_text(screen: BgrImage, config: WidgetConfig | None = None) -> Boxes:
-    """Candidate non-text widgets: bounding rectangles of closed Canny contours, filtered."""
+    """Candidate non-text widgets: bounding rectangles of closed Canny contours, filtered. A second
+    pass at half the size finds large shapes whose blurred outline ramps too gently for the first (a
+    card's, 30 grey levels over 10 px in a defocused photo): a ramp twice as steep there."""
     config = config or WidgetConfig()
     image = as_bgr(screen, "rectified screen", min_side=16)
     h, w = image.shape[:2]
     grey = np.asarray(cv2.GaussianBlur(cv2.cvtColor(image, cv2.COLOR_BGR2GRAY), (3, 3), 0), np.uint8)
-    high = _edge_threshold(grey)
-    edges = cv2.Canny(grey, high / 3, high)
     # the arm's outline and stripes would join the widgets it reaches over into one contour with it
     arm = arm_cover(grey)
+    found = _plausible_shapes(grey, *_edge_shapes(grey, arm, BEZEL_PX, config.closing_px), arm, config)
+    small = np.asarray(cv2.resize(grey, (w // COARSE, h // COARSE), interpolation=cv2.INTER_AREA), np.uint8)
+    small_arm = cv2.resize(arm.astype(np.uint8), small.shape[::-1], interpolation=cv2.INTER_NEAREST) > 0
+    band, closing = -(-BEZEL_PX // COARSE), max(3, config.closing_px // COARSE)
+    contours, boxes = _edge_shapes(small, small_arm, band, closing)
+    boxes = np.minimum(boxes * COARSE, [w, h, w, h])
+    coarse = _plausible_shapes(grey, contours, boxes, arm, config)
+    # what holds a large shape found at full size is that shape again, or neighbours the coarser
+    # closing merged (two buttons 2 px apart); a card holds only its small icon
+    if len(coarse) and len(found):
+        held = containment(np.concatenate([coarse, found]))[: len(coarse), len(coarse) :]
+        share = np.where(held, box_areas(found)[None, :], 0.0).max(axis=1) / box_areas(coarse)
+        coarse = coarse[share < COARSE_HELD]
+    coarse = coarse[box_areas(coarse) >= COARSE_AREA * w * h]
+    coarse = coarse[[_fill_stands_out(grey, b) for b in coarse]].reshape(-1, 4)
+    found = np.concatenate([found, coarse])
+    if arm.any():
+        found = _join_across(found[[not _mostly_in(arm, b) for b in found]], arm)
+    return apply_nesting_rule(found, config.nest_threshold)
+
+
+def _fill_stands_out(grey: NDArray[np.uint8], box: NDArray[np.int64]) -> bool:
+    """Whether the middle of ``box`` differs by ``COARSE_FILL`` from what lies 3 to 8 px outside it,
+    on each side within the screen (at least two)."""
+    x0, y0, x1, y1 = (int(v) for v in box)
+    inset_x, inset_y = max(2, (x1 - x0) // 6), max(2, (y1 - y0) // 6)
+    fill = float(np.median(grey[y0 + inset_y : y1 - inset_y, x0 + inset_x : x1 - inset_x]))
+    sides = [
+        grey[max(0, y0 - 8) : max(0, y0 - 3), x0:x1],
+        grey[y1 + 3 : y1 + 8, x0:x1],
+        grey[y0:y1, max(0, x0 - 8) : max(0, x0 - 3)],
+        grey[y0:y1, x1 + 3 : x1 + 8],
+    ]
+    beside = [float(np.median(side)) for side in sides if side.size]
+    return len(beside) >= 2 and all(
+        abs(fill - level) >= COARSE_FILL * max(min(fill, level), 1.0) for level in beside
+    )
+
+
+def _edge_shapes(
+    grey: NDArray[np.uint8], arm: NDArray[np.bool_], edge: int, closing_px: int
+) -> tuple[Sequence[NDArray[np.integer[Any] | np.floating[Any]]], Boxes]:
+    """The closed contours of ``grey``'s edges and their bounding boxes, the arm and the screen's
+    border bands of ``edge`` px left out."""
+    high = _edge_threshold(grey)
+    edges = cv2.Canny(grey, high / 3, high)
     edges[arm] = 0
     # the bezel's outline would join every widget the screen's edge cuts (a button under the
     # housing) into one contour around the screen
-    edge = BEZEL_PX
     edges[:edge] = 0
     edges[-edge:] = 0
     edges[:, :edge] = 0
     edges[:, -edge:] = 0
-    kernel = np.ones((config.closing_px, config.closing_px), np.uint8)
-    closed = cv2.morphologyEx(edges, cv2.MORPH_CLOSE, kernel)
+    closed = cv2.morphologyEx(edges, cv2.MORPH_CLOSE, np.ones((closing_px, closing_px), np.uint8))
     # a bar's boundary from side to side would join what touches it (an icon under a camera cutout,
     # lit like the status bar over it) into one contour across the screen, which is dropped
     closed[_side_to_side_rows(closed, edge)] = 0
     contours, _ = cv2.findContours(closed, cv2.RETR_LIST, cv2.CHAIN_APPROX_SIMPLE)
-    if not contours:
-        return np.zeros((0, 4), np.int64)
-    rects = np.array([cv2.boundingRect(c) for c in contours], np.int64)
+    rects = np.array([cv2.boundingRect(c) for c in contours], np.int64).reshape(-1, 4)
     boxes = np.column_stack([rects[:, 0], rects[:, 1], rects[:, 0] + rects[:, 2], rects[:, 1] + rects[:, 3]])
+    return contours, np.asarray(boxes, np.int64)
+
+
+def _plausible_shapes(
+    grey: NDArray[np.uint8],
+    contours: Sequence[NDArray[np.integer[Any] | np.floating[Any]]],
+    boxes: Boxes,
+    arm: NDArray[np.bool_],
+    config: WidgetConfig,
+) -> Boxes:
+    """The boxes (screen px) of ``contours`` that may be widgets: neither too thin nor too large, no
+    bar across the screen, nothing the screen's top or bottom edge cuts, no slanting band (the arm),
+    no camera cutout."""
+    h, w = grey.shape
+    edge = BEZEL_PX
+    boxes = boxes.copy()
+    min_side = max(3, round(config.min_side_fraction * min(w, h)))
+    sides_ok = (boxes[:, 2] - boxes[:, 0] >= min_side) & (boxes[:, 3] - boxes[:, 1] >= min_side)
     # what reaches the band left out reaches the screen's edge
     reach = edge + 1
     boxes[:, :2] = np.where(boxes[:, :2] <= reach, 0, boxes[:, :2])
     boxes[:, 2] = np.where(boxes[:, 2] >= w - reach, w, boxes[:, 2])
     boxes[:, 3] = np.where(boxes[:, 3] >= h - reach, h, boxes[:, 3])
-    min_side = max(3, round(config.min_side_fraction * min(w, h)))
-    sides_ok = (rects[:, 2] >= min_side) & (rects[:, 3] >= min_side)
     # edges of the screen border itself (and near-full-screen panels) are not widgets
     not_huge = box_areas(boxes) <= config.max_area_fraction * w * h
     # bars from edge to edge (status bar, app bar) and the screen border hold widgets but are none
@@ -191,10 +258,7 @@ def detect_non_text(screen: BgrImage, config: WidgetConfig | None = None) -> Box
     kept = kept[[not _long_slant(contours[int(i)]) for i in kept]]
     unlit = float(np.percentile(grey[::2, ::2], 0.5))
     kept = kept[[not _is_cutout(grey, boxes[int(i)], unlit) for i in kept]]
-    found = boxes[kept]
-    if arm.any():
-        found = _join_across(found[[not _mostly_in(arm, b) for b in found]], arm)
-    return apply_nesting_rule(found, config.nest_threshold)
+    return np.asarray(boxes[kept], np.int64).reshape(-1, 4)
 
 
 ARM_SCALE = 4  # the arm is looked for at a quarter of the screen's size, where its blurred edges are sharp
