@@ -451,18 +451,21 @@ def test_the_tabs_under_a_list_are_no_row_of_it() -> None:
     assert home in out and cart in out
 
 
-def _tab_bar(page: int, ink: int) -> tuple[NDArray[np.uint8], list[tuple[int, int, int, int]]]:
-    """A 440 x 960 screen with 4 tabs at its foot, each an icon over a caption: the grey image and
-    each tab's ink box in px."""
+def _tab_bar(
+    page: int, ink: int, caption_gap: int = 7
+) -> tuple[NDArray[np.uint8], list[tuple[int, int, int, int]]]:
+    """A 440 x 960 screen with 4 tabs at its foot, each an icon over a caption ``caption_gap`` px
+    below it: the grey image and each tab's ink box in px."""
     screen = np.full((960, 440), page, np.uint8)
     tabs = []
+    top = 878 - caption_gap - 21
     for k in range(4):
         cx = 55 + 110 * k
-        cv2.rectangle(screen, (cx - 10, 850), (cx + 10, 870), ink, -1)  # the icon
+        cv2.rectangle(screen, (cx - 10, top), (cx + 10, top + 20), ink, -1)  # the icon
         for letter in range(5):  # the caption's letters
             x = cx - 22 + 9 * letter
             cv2.rectangle(screen, (x, 878), (x + 5, 887), ink, -1)
-        tabs.append((cx - 22, 850, cx + 23, 888))
+        tabs.append((cx - 22, top, cx + 23, 888))
     return screen, tabs
 
 
@@ -488,6 +491,23 @@ def test_a_tab_bar_s_pieces_crossing_its_tabs_are_split_into_the_tabs() -> None:
             assert found_box.iou(_bar_box(x0, y0, x1, y1)) > 0.8, page
         assert [f[2] for f in out if f[1].y0 > 0.8 and f[2]] == ["Home"]
         assert found[3] in out
+
+
+def test_a_tab_s_icon_well_above_its_caption_is_of_the_tab() -> None:
+    # an HMI's tab bar: the icon 18 px over its caption on a screen 574 px tall (bench seed 1 #171),
+    # here 30 px on one 960 px tall; two tabs boxed whole, the others' icons and captions apart,
+    # the two captions joined
+    screen, tabs = _tab_bar(30, 170, caption_gap=30)
+    whole = [(WidgetKind.BUTTON, _bar_box(*tab), "", 1.0) for tab in tabs[:2]]
+    icons = [
+        (WidgetKind.BUTTON, _bar_box(x0 + 12, y0, x0 + 33, y0 + 21), "", 1.0) for x0, y0, _, _ in tabs[2:]
+    ]
+    captions = [(WidgetKind.TEXT, _bar_box(tabs[2][0], 878, tabs[3][2], 888), "", 1.0)]
+    out = split_tab_bar(whole + icons + captions, screen)
+    got = sorted((f[1] for f in out), key=lambda b: b.x0)
+    assert len(got) == 4
+    for found_box, tab in zip(got, tabs, strict=True):
+        assert found_box.iou(_bar_box(*tab)) > 0.8
 
 
 def test_a_tab_bar_already_one_piece_per_tab_or_ink_no_piece_reaches_stays_as_it_is() -> None:

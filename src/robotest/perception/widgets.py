@@ -1356,7 +1356,7 @@ def list_row_extent(grey: NDArray[np.uint8], box: ScreenBox) -> ScreenBox:
 TAB_BAR_TOP = 0.8  # of the screen's height: a tab bar at the screen's foot lies below this
 TAB_INK = 18.0  # grey levels off the bar's own colour: a tab's icon or caption
 TAB_GAP = 0.03  # of the screen's width: ink this close is one tab's (a caption's letters)
-TAB_STACK = 0.03  # of the screen's height: ink this close is one tab's (an icon over its caption)
+TAB_STACK = 0.04  # of the screen's height: ink this close is one tab's (an HMI's icon 3 % over its caption)
 TAB_SIDE = 0.02  # of the screen's width: no tab reaches this close to a side (the bezel's blur does)
 
 
