@@ -774,6 +774,18 @@ def test_an_hmi_s_slider_is_one_and_a_full_width_button_is_not() -> None:
     assert guess_kind(screen, _Raw((46, 300, 914, 336), "", 1.0, True), False) is WidgetKind.BUTTON
 
 
+def test_an_hmi_s_toggle_as_tall_as_7_percent_of_its_screen_is_a_switch() -> None:
+    # 960 x 574 px (a dark HMI, bench seed 1 #171): the "Run" toggle, its knob over a lit track,
+    # 71 x 42 px (0.073 of the screen's height)
+    w, h = 960, 574
+    screen = np.full((h, w, 3), 45, np.uint8)
+    cv2.rectangle(screen, (910, 413), (958, 437), (120, 120, 120), -1)
+    cv2.circle(screen, (910, 425), 20, (70, 70, 70), -1)
+    cv2.circle(screen, (910, 425), 20, (110, 110, 110), 2)
+    screen = np.asarray(cv2.GaussianBlur(screen, (0, 0), 1.5), np.uint8)
+    assert guess_kind(screen, _Raw((889, 404, 960, 446), "", 1.0, True), False) is WidgetKind.SWITCH
+
+
 def test_a_checkbox_takes_an_unread_label_centred_on_its_row() -> None:
     # 960 x 571 px (an HMI): "Show tutorial", too small to read, boxed as a line 81 x 12 px at the
     # row's start; the checkbox 19 px at its end, 0.8 of the width away

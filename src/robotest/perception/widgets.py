@@ -868,7 +868,7 @@ def guess_kind(
         return WidgetKind.BUTTON
     if aspect > 6 and bh < SLIDER_HEIGHT * h:
         return WidgetKind.SLIDER
-    if 1.3 <= aspect <= 2.8 and 0.018 * h <= bh < 0.07 * h:
+    if 1.3 <= aspect <= 2.8 and 0.018 * h <= bh < 0.08 * h:  # an HMI's toggle is 7 % of its height
         return WidgetKind.SWITCH
     if (
         0.8 <= aspect <= 1.25
