@@ -683,6 +683,9 @@ def test_a_notch_is_a_cutout_but_a_dark_button_in_the_app_bar_is_not() -> None:
     assert not _is_cutout(grey, np.array([379, 59, 421, 101]), unlit)
     # as dark as the notch, but off the edge's middle: the app bar's
     assert not _is_cutout(grey, np.array([19, 39, 111, 64]), unlit)
+    # the notch boxed with the bars' boundary the edges followed 70 px left of it (seed 1 #57): the
+    # box is off the middle, the unlit part of it is not
+    assert _is_cutout(grey, np.array([80, 34, 316, 66]), unlit)
 
 
 def test_a_slider_and_the_label_above_its_start_are_one_widget() -> None:

@@ -384,8 +384,8 @@ def _is_cutout(grey: NDArray[np.uint8], box: NDArray[np.int64], unlit: float) ->
     h, w = grey.shape
     round_hole = 0.75 <= bw / max(bh, 1) <= 1.33 and min(bw, bh) >= 6
     by_camera = y1 <= 0.08 * h or (w > h and (x1 <= 0.08 * w or x0 >= 0.92 * w))
-    notch = bw > 1.5 * bh and y1 <= 0.1 * h and abs((x0 + x1) / 2 - w / 2) <= 0.05 * w
-    if not ((by_camera and round_hole) or notch):
+    wide = bw > 1.5 * bh and y1 <= 0.1 * h
+    if not ((by_camera and round_hole) or wide):
         return False
     ring = _surround(grey, (x0, y0, x1, y1), 2, 6)
     if ring.size == 0:
@@ -395,7 +395,21 @@ def _is_cutout(grey: NDArray[np.uint8], box: NDArray[np.int64], unlit: float) ->
     surround = float(np.median(ring))
     if centre > unlit + 20 or surround - centre < 15:
         return False
-    dark = float((patch < (centre + surround) / 2).mean())
+    unlit_px = patch < (centre + surround) / 2
+    # a notch hangs from the middle of the edge, but its box may reach past it along the bars'
+    # boundary the edge detector joined to it: the notch is the widest run of mostly unlit columns
+    # (a dark chip beside it in the box is not of it)
+    steps = np.flatnonzero(
+        np.diff(np.concatenate([[0], (unlit_px.mean(axis=0) >= 0.5).astype(np.int8), [0]]))
+    )
+    starts, ends = steps[::2], steps[1::2]
+    widest = int(np.argmax(ends - starts)) if len(starts) else -1
+    notch = wide and widest >= 0 and abs(x0 + (starts[widest] + ends[widest]) / 2 - w / 2) <= 0.05 * w
+    if not ((by_camera and round_hole) or notch):
+        return False
+    if notch:
+        unlit_px = unlit_px[:, starts[widest] : ends[widest]]
+    dark = float(unlit_px.mean())
     # a disc fills pi/4 of its box; a notch's rounded corners leave less of its box bright
     return 0.6 <= dark <= (0.92 if round_hole and not notch else 0.98)
 
