@@ -763,6 +763,16 @@ def test_a_blurred_dark_checkbox_is_a_toggle_and_a_status_icon_is_not() -> None:
     assert guess_kind(screen, battery, False, clock) is WidgetKind.BUTTON
 
 
+def test_an_hmi_s_checkbox_on_a_phone_13_percent_of_its_width_is_a_toggle() -> None:
+    # 428 x 960 px (the HMI app on a dark phone, bench seed 1 #83): "Automatic mode" and its
+    # checkbox, 56 px across, at the row's end
+    screen = np.full((960, 428, 3), 45, np.uint8)
+    cv2.rectangle(screen, (214, 506), (262, 554), (120, 120, 120), 3)
+    screen = np.asarray(cv2.GaussianBlur(screen, (0, 0), 2), np.uint8)
+    label = np.array([[13, 518, 182, 552]])  # as the OCR boxes it
+    assert guess_kind(screen, _Raw((210, 502, 266, 558), "", 1.0, True), False, label) is WidgetKind.SWITCH
+
+
 def test_an_hmi_s_slider_is_one_and_a_full_width_button_is_not() -> None:
     # 960 x 569 px (a dark HMI, bench seed 0 #11): a slider's track 550 px long with its knob, 27 px
     # tall (0.047 of the screen), textured enough to pass for an image; a full-width button, 36 px
@@ -787,6 +797,18 @@ def test_an_hmi_s_toggle_as_tall_as_7_percent_of_its_screen_is_a_switch() -> Non
     cv2.circle(screen, (910, 425), 20, (110, 110, 110), 2)
     screen = np.asarray(cv2.GaussianBlur(screen, (0, 0), 1.5), np.uint8)
     assert guess_kind(screen, _Raw((889, 404, 960, 446), "", 1.0, True), False) is WidgetKind.SWITCH
+
+
+def test_a_switch_takes_its_label_running_on_under_its_knob() -> None:
+    # the HMI app on a phone (bench seed 1 #83): "Hydraulic pump" reaches 51 px under the knob at
+    # the toggle's left end; text past the toggle's middle is no label of it
+    toggle = (WidgetKind.SWITCH, ScreenBox(0.266, 0.375, 0.621, 0.4375), "", 1.0)
+    label = (WidgetKind.TEXT, ScreenBox(0.030, 0.407, 0.386, 0.427), "Hydraulic pump", 0.9)
+    assert attach_labels([toggle, label], 428 / 960) == [
+        (WidgetKind.SWITCH, ScreenBox(0.030, 0.375, 0.621, 0.4375), "Hydraulic pump", 0.9)
+    ]
+    across = (WidgetKind.TEXT, ScreenBox(0.030, 0.407, 0.500, 0.427), "Hydraulic pump", 0.9)
+    assert attach_labels([toggle, across], 428 / 960) == [toggle, across]
 
 
 def test_a_checkbox_takes_an_unread_label_centred_on_its_row() -> None:

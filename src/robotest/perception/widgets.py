@@ -886,7 +886,7 @@ def guess_kind(
         return WidgetKind.SWITCH
     if (
         0.8 <= aspect <= 1.25
-        and bw < 0.08 * w
+        and bw < 0.14 * w  # an HMI's layout on a phone: 13 % of its width
         and y0 > STATUS_BAR * h  # a status bar's outlined icons (a battery) are no checkboxes
         and _is_checkbox(screen, raw.box)
         and _has_label_beside(raw.box, labels, w, unread_labels)
@@ -1122,11 +1122,13 @@ def _unread_line(box: ScreenBox, screen_aspect: float) -> bool:
 
 def _label_gap(kind: WidgetKind, control: ScreenBox, label: ScreenBox) -> float | None:
     """How far ``label`` is from the switch or slider ``control`` it may name, None if it names
-    none: a switch's label is on its row, left of it within 0.9 of the screen's width; a slider's
-    is above its start, within a text height."""
+    none: a switch's label is on its row, left of it within 0.9 of the screen's width (or under its
+    left end); a slider's is above its start, within a text height."""
     if kind is WidgetKind.SWITCH:
         overlap = min(label.y1, control.y1) - max(label.y0, control.y0)
         gap = control.x0 - label.x1
+        if label.x0 < control.x0 and label.x1 <= control.center.x:
+            gap = max(gap, 0.0)  # running on under the knob at its left end (an HMI's "Hydraulic pump")
         return gap if overlap > 0.5 * min(label.height, control.height) and 0 <= gap < 0.9 else None
     gap = control.y0 - label.y1
     at_start = abs(label.x0 - control.x0) <= 0.04 and label.x1 <= control.x1  # 0.04 of the width
