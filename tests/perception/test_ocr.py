@@ -207,6 +207,19 @@ def test_low_confidence_text_is_dropped() -> None:
     assert TextReader(OcrConfig(), Unsure()).read_screen(np.full((100, 200, 3), 255, np.uint8)) == []
 
 
+def test_a_box_taller_than_any_line_is_no_text() -> None:
+    # a light HMI's list (bench seed 1 #56): five rows the detector boxed as one, 0.37 of the
+    # screen's height, read as "hl"; a launcher's clock, 0.19 of its shorter side, is text
+    class Stacked(ScriptedBackend):
+        def detect_and_read(self, image: np.ndarray) -> list:  # type: ignore[type-arg]
+            rows = np.array([[3, 114], [135, 114], [135, 324], [3, 324]], np.float64)
+            clock = np.array([[300, 100], [660, 100], [660, 205], [300, 205]], np.float64)
+            return [(rows, "hl", 0.93, []), (clock, "09:41", 0.99, [])]
+
+    lines = TextReader(OcrConfig(), Stacked()).read_screen(np.full((562, 960, 3), 250, np.uint8))
+    assert [line.text for line in lines] == ["09:41"]
+
+
 def test_engine_failure_is_a_perception_error(scripted: Callable[..., ScriptedBackend]) -> None:
     reader = TextReader(OcrConfig(), scripted(fail=True))
     with pytest.raises(PerceptionError, match="OCR engine failed"):
@@ -242,5 +255,7 @@ def test_config_is_validated() -> None:
         OcrConfig(det_sharpen_sigma_px=-1.0)
     with pytest.raises(PerceptionError, match="det_sharpen_amount"):
         OcrConfig(det_sharpen_amount=9.0)
+    with pytest.raises(PerceptionError, match="max_line_fraction"):
+        OcrConfig(max_line_fraction=0.0)
     with pytest.raises(PerceptionError, match="refine_smooth_sigma_px"):
         OcrConfig(refine_smooth_sigma_px=-0.5)

@@ -41,6 +41,9 @@ class OcrConfig:
     # as strokes ("Bettings", "Travel plian"). On the accuracy bench's truth-rectified screens (two
     # seeds, 400 photos, 799 legible words) 1.0 px reads 7 words more and 1 fewer than unsmoothed.
     refine_smooth_sigma_px: float = 1.0
+    # of the screen's shorter side: no line is taller (a launcher's clock is 0.19); a read box that
+    # is holds several lines the detector boxed as one, garbled into a word or two ("hl" over a list)
+    max_line_fraction: float = 0.3
     split_gap_lines: float = 1.2  # a gap wider than this many line heights separates two texts
     merge_gap_lines: float = 0.6  # boxes on one line closer than this many line heights join
     cache_size: int = 512  # recognised crops remembered by appearance
@@ -61,6 +64,10 @@ class OcrConfig:
         if self.refine_height_px < 16 or self.split_gap_lines <= 0 or self.merge_gap_lines < 0:
             raise PerceptionError(
                 "OcrConfig: refine_height_px >= 16, split_gap_lines > 0, merge_gap_lines >= 0"
+            )
+        if not 0 < self.max_line_fraction <= 1:
+            raise PerceptionError(
+                f"OcrConfig.max_line_fraction must be in (0, 1], got {self.max_line_fraction}"
             )
         if not 0 <= self.refine_smooth_sigma_px <= 5:
             raise PerceptionError(
@@ -208,6 +215,7 @@ class TextReader:
     def read_screen(self, screen: BgrImage, region: Box | None = None) -> list[TextLine]:
         """Text widgets in ``screen`` (or only in ``region`` of it), boxes in screen px."""
         image = as_bgr(screen, "rectified screen", min_side=8)
+        tallest = self.config.max_line_fraction * min(image.shape[:2])
         ox, oy = 0, 0
         if region is not None:
             x0, y0, x1, y1 = _clip_box(region, image.shape[1], image.shape[0])
@@ -217,6 +225,8 @@ class TextReader:
         lines: list[TextLine] = []
         for quad, text, score, words in self.backend.detect_and_read(image):
             box = _bounds(quad)
+            if box[3] - box[1] > tallest:
+                continue
             refined_text, refined_score = text, score
             if score < self.config.refine_below:
                 # the surer of the two granularities stands: where the refined read is less sure
