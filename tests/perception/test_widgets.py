@@ -656,6 +656,17 @@ def test_the_pieces_of_a_line_the_ocr_could_not_read_are_one_text() -> None:
     assert guess_kind(screen, out[-1], False) is WidgetKind.TEXT
 
 
+def test_a_status_text_missing_a_thin_glyph_is_still_one_text() -> None:
+    # 431 x 960 px (bench seed 1 #77): "87%" unread, its 7 lost: the 8 and the % boxed 11 px tall
+    # and 15 px apart in the status bar; two pieces as far apart below it stay two
+    size = (431, 960)
+    eight, percent = (345, 10, 354, 21), (369, 11, 378, 22)
+    out = join_unread_text([_Raw(eight, "", 1.0, True), _Raw(percent, "", 1.0, True)], size)
+    assert [r.box for r in out] == [(345, 10, 378, 22)] and out[0].unread
+    apart = [_Raw((45, 400, 54, 411), "", 1.0, True), _Raw((69, 401, 78, 412), "", 1.0, True)]
+    assert [r.box for r in join_unread_text(apart, size)] == [r.box for r in apart]
+
+
 def test_a_front_camera_s_hole_is_no_widget_but_a_dark_round_button_is() -> None:
     for page, bar in ((235, 250), (30, 45)):  # light and dark themes
         screen = np.full((960, 440, 3), page, np.uint8)

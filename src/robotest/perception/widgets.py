@@ -755,6 +755,10 @@ def _holds_one_row(held: NDArray[np.bool_], text_boxes: Boxes) -> NDArray[np.boo
     return out
 
 
+STATUS_BAR = 0.05  # of the screen's height: the band at its top where the status icons are
+STATUS_GAP = 1.6  # of a status text's height: a glyph lost between two of its pieces leaves this gap
+
+
 def join_unread_text(raws: list[_Raw], size: tuple[int, int]) -> list[_Raw]:
     """Text the OCR could not read reaches the edge detector as pieces (a word or a few letters
     each, where the gaps between them are wider than the closing): the pieces of one line, of one
@@ -768,8 +772,13 @@ def join_unread_text(raws: list[_Raw], size: tuple[int, int]) -> list[_Raw]:
         ha, hb = a[3] - a[1], b[3] - b[1]
         gap = b[0] - a[2]
         overlap = min(a[3], b[3]) - max(a[1], b[1])
+        # the status bar's clock and battery level lose thin glyphs between their pieces (the 7 of
+        # "87%"): a lost glyph's gap apart, they are still one text
+        widest = STATUS_GAP if max(a[3], b[3]) <= STATUS_BAR * h else 0.8
         return (
-            -2 <= gap <= 0.8 * max(ha, hb) and overlap >= 0.6 * min(ha, hb) and max(ha, hb) <= 2 * min(ha, hb)
+            -2 <= gap <= widest * max(ha, hb)
+            and overlap >= 0.6 * min(ha, hb)
+            and max(ha, hb) <= 2 * min(ha, hb)
         )
 
     pairs = (
@@ -827,7 +836,6 @@ def join_icon_strokes(raws: list[_Raw], size: tuple[int, int]) -> list[_Raw]:
 # ---------------------------------------------------------------------------------------------- kinds
 
 
-STATUS_BAR = 0.05  # of the screen's height: the band at its top where the status icons are
 # of the screen's height: a slider's track with its knob is thinner (on an HMI 27 of 569 px, 0.047); an
 # empty input field (0.054 on an HMI) and a full-width button (0.06) are not
 SLIDER_HEIGHT = 0.05
