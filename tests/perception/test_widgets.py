@@ -966,6 +966,24 @@ def test_the_arm_reaching_over_buttons_is_masked_and_the_pieces_it_leaves_are_on
         assert on_arm[y0:y1, x0:x1].mean() < 0.5
 
 
+def test_small_pieces_beside_the_arm_are_no_widgets_but_those_clear_of_it_are() -> None:
+    # 960 x 580 px (an HMI): icons 22 px across, the arm's forearm reaching down over x 335-488 at
+    # the row of the first two; one 3 px left of it and one 3 px right of it further up are pieces
+    # of what the arm hides, as the first letters of list rows peeking out beside it are (bench
+    # seed 0 #133: 'Sh', 'M', 'Re' left of the arm)
+    screen = np.full((580, 960, 3), 245, np.uint8)
+    clear, beside = [(100, 420), (800, 420)], [(310, 420), (439, 190)]
+    for x, y in clear + beside:
+        cv2.rectangle(screen, (x, y), (x + 22, y + 22), (181, 81, 63), -1)
+    _draw_arm(screen, (300, -60), (450, 600), 150)
+    assert arm_cover(_grey(screen)).any()
+    widgets = WidgetExtractor(TextReader(backend=ScriptedBackend())).extract(screen).widgets
+    found = [(round(w.box.x0 * 960), round(w.box.y0 * 580)) for w in widgets]
+    for x, y in clear:
+        assert any(abs(fx - x) <= 4 and abs(fy - y) <= 4 for fx, fy in found), (x, y)
+    assert len(found) == 2
+
+
 def test_a_faint_outline_on_a_dark_theme_is_found() -> None:
     # a webcam's photo of a dark theme: an input field's outline 12 levels above the page is still
     # a candidate (Canny's thresholds follow the screen's contrast) ...

@@ -152,16 +152,20 @@ COARSE_HELD = 0.25  # of its area: a shape found at full size that it holds is s
 COARSE_FILL = 0.25
 
 
-def detect_non_text(screen: BgrImage, config: WidgetConfig | None = None) -> Boxes:
+def detect_non_text(
+    screen: BgrImage, config: WidgetConfig | None = None, arm: NDArray[np.bool_] | None = None
+) -> Boxes:
     """Candidate non-text widgets: bounding rectangles of closed Canny contours, filtered. A second
     pass at half the size finds large shapes whose blurred outline ramps too gently for the first (a
-    card's, 30 grey levels over 10 px in a defocused photo): a ramp twice as steep there."""
+    card's, 30 grey levels over 10 px in a defocused photo): a ramp twice as steep there. ``arm``:
+    the screen's px under the arm (``arm_cover`` of the screen, if not given)."""
     config = config or WidgetConfig()
     image = as_bgr(screen, "rectified screen", min_side=16)
     h, w = image.shape[:2]
     grey = np.asarray(cv2.GaussianBlur(cv2.cvtColor(image, cv2.COLOR_BGR2GRAY), (3, 3), 0), np.uint8)
     # the arm's outline and stripes would join the widgets it reaches over into one contour with it
-    arm = arm_cover(grey)
+    if arm is None:
+        arm = arm_cover(grey)
     found = _plausible_shapes(grey, *_edge_shapes(grey, arm, BEZEL_PX, config.closing_px), arm, config)
     small = np.asarray(cv2.resize(grey, (w // COARSE, h // COARSE), interpolation=cv2.INTER_AREA), np.uint8)
     small_arm = cv2.resize(arm.astype(np.uint8), small.shape[::-1], interpolation=cv2.INTER_NEAREST) > 0
@@ -262,6 +266,12 @@ def _plausible_shapes(
 
 
 ARM_SCALE = 4  # the arm is looked for at a quarter of the screen's size, where its blurred edges are sharp
+# A small shape within ARM_REACH px of the arm is a piece of what the arm hides (a list row's first
+# letters, a button's end, a glyph of a key) or of the arm itself (its rim, its stylus): the widget
+# shows whole once the arm moves on. Small: under ARM_PIECE_AREA of the screen (a list row's title
+# is 0.005-0.01, an app bar's icon 0.0005).
+ARM_REACH = 4
+ARM_PIECE_AREA = 0.003
 
 _Edge = tuple[NDArray[np.float64], NDArray[np.float64], float]  # start, end (small px), angle (degrees)
 
@@ -1541,9 +1551,10 @@ class WidgetExtractor:
         lines, fraction = self._read_text(image, base)
         lines = split_key_rows([t for t in lines if not is_icon_glyph(t.text)], (w, h))
         grey = np.asarray(cv2.cvtColor(image, cv2.COLOR_BGR2GRAY), np.uint8)
+        arm = arm_cover(np.asarray(cv2.GaussianBlur(grey, (3, 3), 0), np.uint8))
         outlined = outlined_boxes(grey)
         boxes = apply_nesting_rule(
-            np.vstack([detect_non_text(image, self.config), outlined]), self.config.nest_threshold
+            np.vstack([detect_non_text(image, self.config, arm), outlined]), self.config.nest_threshold
         )
         raws = join_unread_text(merge_text_and_boxes(lines, boxes, (w, h), self.config), (w, h))
         raws = join_icon_strokes(raws, (w, h))
@@ -1577,10 +1588,14 @@ class WidgetExtractor:
                 (k, list_row_extent(smooth, b) if k is WidgetKind.LIST else b, t, c) for k, b, t, c in found
             ]
         smallest = self.config.min_widget_fraction * min(w, h)
+        beside_arm = cv2.dilate(arm.astype(np.uint8), np.ones((2 * ARM_REACH + 1,) * 2, np.uint8)) > 0
 
         def reported(kind: WidgetKind, box: ScreenBox, text: str) -> bool:
             """A widget read as text, or one large enough to tap that stands out (a text field's
-            outline is faint by design)."""
+            outline is faint by design); not a small piece beside the arm."""
+            x0, y0, x1, y1 = _pixels(box, (w, h))
+            if box.area < ARM_PIECE_AREA and beside_arm[y0:y1, x0:x1].any():
+                return False
             if text:
                 return True
             tappable = max(box.width * w, box.height * h) >= smallest or _is_dot(grey, box, contrast)
