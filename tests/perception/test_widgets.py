@@ -78,7 +78,7 @@ def test_non_text_candidates_cover_the_rendered_widgets(light_gui: Gui) -> None:
 
 
 def _blurred_card(page: int, fill: int) -> tuple[NDArray[np.uint8], ScreenBox]:
-    """A 960 x 580 page with a card 86 % wide holding an icon, defocused as a far webcam shows it:
+    """A 960 x 580 page with a card 91 % wide holding an icon, defocused as a far webcam shows it:
     the card's outline ramps over some 10 px."""
     screen = np.full((580, 960, 3), page, np.uint8)
     cv2.rectangle(screen, (43, 64), (916, 183), (fill, fill, fill), -1)
