@@ -166,13 +166,13 @@ def detect_non_text(
     # the arm's outline and stripes would join the widgets it reaches over into one contour with it
     if arm is None:
         arm = arm_cover(grey)
-    found = _plausible_shapes(grey, *_edge_shapes(grey, arm, BEZEL_PX, config.closing_px), arm, config)
+    found = _plausible_shapes(grey, *_edge_shapes(grey, arm, BEZEL_PX, config.closing_px), config)
     small = np.asarray(cv2.resize(grey, (w // COARSE, h // COARSE), interpolation=cv2.INTER_AREA), np.uint8)
     small_arm = cv2.resize(arm.astype(np.uint8), small.shape[::-1], interpolation=cv2.INTER_NEAREST) > 0
     band, closing = -(-BEZEL_PX // COARSE), max(3, config.closing_px // COARSE)
     contours, boxes = _edge_shapes(small, small_arm, band, closing)
     boxes = np.minimum(boxes * COARSE, [w, h, w, h])
-    coarse = _plausible_shapes(grey, contours, boxes, arm, config)
+    coarse = _plausible_shapes(grey, contours, boxes, config)
     # what holds a large shape found at full size is that shape again, or neighbours the coarser
     # closing merged (two buttons 2 px apart); a card holds only its small icon
     if len(coarse) and len(found):
@@ -193,13 +193,7 @@ def _fill_stands_out(grey: NDArray[np.uint8], box: NDArray[np.int64]) -> bool:
     x0, y0, x1, y1 = (int(v) for v in box)
     inset_x, inset_y = max(2, (x1 - x0) // 6), max(2, (y1 - y0) // 6)
     fill = float(np.median(grey[y0 + inset_y : y1 - inset_y, x0 + inset_x : x1 - inset_x]))
-    sides = [
-        grey[max(0, y0 - 8) : max(0, y0 - 3), x0:x1],
-        grey[y1 + 3 : y1 + 8, x0:x1],
-        grey[y0:y1, max(0, x0 - 8) : max(0, x0 - 3)],
-        grey[y0:y1, x1 + 3 : x1 + 8],
-    ]
-    beside = [float(np.median(side)) for side in sides if side.size]
+    beside = [float(np.median(side)) for side in _surround_sides(grey, (x0, y0, x1, y1), 3, 8) if side.size]
     return len(beside) >= 2 and all(
         abs(fill - level) >= COARSE_FILL * max(min(fill, level), 1.0) for level in beside
     )
@@ -233,7 +227,6 @@ def _plausible_shapes(
     grey: NDArray[np.uint8],
     contours: Sequence[NDArray[np.integer[Any] | np.floating[Any]]],
     boxes: Boxes,
-    arm: NDArray[np.bool_],
     config: WidgetConfig,
 ) -> Boxes:
     """The boxes (screen px) of ``contours`` that may be widgets: neither too thin nor too large, no
@@ -424,17 +417,21 @@ def _is_cutout(grey: NDArray[np.uint8], box: NDArray[np.int64], unlit: float) ->
     return 0.6 <= dark <= (0.92 if round_hole and not notch else 0.98)
 
 
+def _surround_sides(grey: NDArray[np.uint8], box: Box, near: int, far: int) -> list[NDArray[np.uint8]]:
+    """The strips from ``near`` to ``far`` px outside ``box`` above, below, left and right of it
+    (empty where the screen ends)."""
+    x0, y0, x1, y1 = box
+    return [
+        grey[max(0, y0 - far) : max(0, y0 - near), x0:x1],
+        grey[y1 + near : y1 + far, x0:x1],
+        grey[y0:y1, max(0, x0 - far) : max(0, x0 - near)],
+        grey[y0:y1, x1 + near : x1 + far],
+    ]
+
+
 def _surround(grey: NDArray[np.uint8], box: Box, near: int, far: int) -> NDArray[np.uint8]:
     """The pixels from ``near`` to ``far`` px outside ``box``, along its four sides."""
-    x0, y0, x1, y1 = box
-    return np.concatenate(
-        [
-            grey[max(0, y0 - far) : max(0, y0 - near), x0:x1].ravel(),
-            grey[y1 + near : y1 + far, x0:x1].ravel(),
-            grey[y0:y1, max(0, x0 - far) : max(0, x0 - near)].ravel(),
-            grey[y0:y1, x1 + near : x1 + far].ravel(),
-        ]
-    )
+    return np.concatenate([side.ravel() for side in _surround_sides(grey, box, near, far)])
 
 
 def _is_faint(grey: NDArray[np.uint8], box: Box, min_contrast: float) -> bool:
@@ -1551,7 +1548,8 @@ class WidgetExtractor:
         lines, fraction = self._read_text(image, base)
         lines = split_key_rows([t for t in lines if not is_icon_glyph(t.text)], (w, h))
         grey = np.asarray(cv2.cvtColor(image, cv2.COLOR_BGR2GRAY), np.uint8)
-        arm = arm_cover(np.asarray(cv2.GaussianBlur(grey, (3, 3), 0), np.uint8))
+        smooth = np.asarray(cv2.GaussianBlur(grey, (3, 3), 0), np.uint8)
+        arm = arm_cover(smooth)
         outlined = outlined_boxes(grey)
         boxes = apply_nesting_rule(
             np.vstack([detect_non_text(image, self.config, arm), outlined]), self.config.nest_threshold
@@ -1583,7 +1581,6 @@ class WidgetExtractor:
         found = group_list_rows(attach_captions(attach_labels(found, w / h), w / h), w / h)
         found = split_tab_bar(found, grey)
         if any(f[0] is WidgetKind.LIST for f in found):
-            smooth = np.asarray(cv2.GaussianBlur(grey, (3, 3), 0), np.uint8)
             found = [
                 (k, list_row_extent(smooth, b) if k is WidgetKind.LIST else b, t, c) for k, b, t, c in found
             ]
